@@ -1,0 +1,14 @@
+//! stride — a declarative batch study runner for walking human–structure interaction.
+//!
+//! Data flows one way: [`study`] (YAML → validated runs) → [`solver`] (coupled integration of
+//! [`structure`] and [`pedestrian`] models) → [`metrics`] → [`output`] (Parquet), with [`run`]
+//! orchestrating the batch. The numerical core (`structure`, `pedestrian`, `solver`, `metrics`)
+//! knows nothing about files.
+
+pub mod metrics;
+pub mod output;
+pub mod pedestrian;
+pub mod run;
+pub mod solver;
+pub mod structure;
+pub mod study;

@@ -1,0 +1,1 @@
+//! Gait metrics (under construction).

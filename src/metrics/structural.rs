@@ -1,0 +1,1 @@
+//! Structural response metrics (under construction).

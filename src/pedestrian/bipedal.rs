@@ -1,0 +1,1 @@
+//! Bipedal pedestrians BM1/BM2 (under construction).

@@ -1,0 +1,1 @@
+//! Linear pedestrians: moving force and SMD (under construction).

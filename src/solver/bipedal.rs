@@ -1,0 +1,1 @@
+//! Bipedal gait integrator (under construction).

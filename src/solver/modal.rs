@@ -1,0 +1,1 @@
+//! Coupled modal integrator for MF/SMD pedestrians (under construction).

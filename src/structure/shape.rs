@@ -1,0 +1,214 @@
+//! Mode shapes φ(x): the vertical modal displacement along the walking path, x in m.
+//!
+//! The thesis fits closed forms to measured shapes (Eq. 44 Aberfeldy, Eq. 45 Złotnicka); FE
+//! programs export tables. Every form is turned into a [`ShapeTable`] before solving, so the
+//! integrator's inner loop is a linear interpolation whatever the user wrote.
+
+use exmex::{Express, FlatEx};
+use std::fmt;
+
+/// A compiled safe expression of `x` (and the constant `pi`), e.g. Eq. 44.
+#[derive(Clone)]
+pub struct ShapeExpr {
+    source: String,
+    flat: FlatEx<f64>,
+    /// For each variable of `flat` (alphabetical, as exmex orders them): true = x, false = pi.
+    slots: Vec<bool>,
+}
+
+impl fmt::Debug for ShapeExpr {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "ShapeExpr({:?})", self.source)
+    }
+}
+
+impl ShapeExpr {
+    /// Parse `source`; the only names allowed are `x` (m) and `pi`.
+    pub fn parse(source: &str) -> Result<Self, String> {
+        let flat = exmex::parse::<f64>(source).map_err(|e| format!("cannot parse expression: {e}"))?;
+        let mut slots = Vec::new();
+        for name in flat.var_names() {
+            match name.as_str() {
+                "x" => slots.push(true),
+                "pi" => slots.push(false),
+                other => {
+                    return Err(format!(
+                        "unknown name `{other}` in expression (allowed: x, pi, PI, E and functions such as sin, cos, exp, sqrt)"
+                    ));
+                }
+            }
+        }
+        let shape = Self { source: source.to_string(), flat, slots };
+        shape.eval(0.0)?;
+        Ok(shape)
+    }
+
+    /// The expression text as written.
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    fn eval(&self, x: f64) -> Result<f64, String> {
+        let vars: Vec<f64> = self
+            .slots
+            .iter()
+            .map(|&is_x| if is_x { x } else { std::f64::consts::PI })
+            .collect();
+        self.flat.eval(&vars).map_err(|e| format!("cannot evaluate expression at x = {x}: {e}"))
+    }
+}
+
+/// A vertical mode shape as the user declared it.
+#[derive(Clone, Debug)]
+pub enum ModeShape {
+    /// Safe expression of x.
+    Expr(ShapeExpr),
+    /// Σ c_k x^k, coefficients from k = 0.
+    Polynomial(Vec<f64>),
+    /// sin(n π x / L): n half-waves over a length L (m).
+    Sine { length_m: f64, half_waves: u32 },
+    /// Piecewise-linear through (x, φ) points sorted by x; constant beyond the ends.
+    Table(Vec<(f64, f64)>),
+    /// `shape(x)` for x ≤ about, `−shape(2·about − x)` beyond: an antisymmetric continuation
+    /// (used for Złotnicka's first mode, MODELS.md "Structures used by the thesis").
+    Mirror { about_m: f64, shape: Box<ModeShape> },
+}
+
+impl ModeShape {
+    /// φ(x). Expressions that fail to evaluate (e.g. sqrt of a negative) give NaN, which the
+    /// study validation reports before any run.
+    pub fn value(&self, x_m: f64) -> f64 {
+        match self {
+            ModeShape::Expr(e) => e.eval(x_m).unwrap_or(f64::NAN),
+            ModeShape::Polynomial(c) => c.iter().rev().fold(0.0, |acc, &ck| acc * x_m + ck),
+            ModeShape::Sine { length_m, half_waves } => {
+                (f64::from(*half_waves) * std::f64::consts::PI * x_m / length_m).sin()
+            }
+            ModeShape::Table(points) => interpolate(points, x_m),
+            ModeShape::Mirror { about_m, shape } => {
+                if x_m <= *about_m {
+                    shape.value(x_m)
+                } else {
+                    -shape.value(2.0 * about_m - x_m)
+                }
+            }
+        }
+    }
+
+    /// Sample the shape on [0, length] every `dx_m` for fast evaluation in the solver.
+    pub fn tabulate(&self, length_m: f64, dx_m: f64) -> ShapeTable {
+        let n = (length_m / dx_m).ceil().max(1.0) as usize;
+        let dx = length_m / n as f64;
+        let values = (0..=n).map(|i| self.value(i as f64 * dx)).collect();
+        ShapeTable { dx_m: dx, inv_dx: 1.0 / dx, values }
+    }
+}
+
+fn interpolate(points: &[(f64, f64)], x: f64) -> f64 {
+    match points {
+        [] => 0.0,
+        [only] => only.1,
+        _ => {
+            let i = points.partition_point(|p| p.0 <= x);
+            if i == 0 {
+                points[0].1
+            } else if i == points.len() {
+                points[i - 1].1
+            } else {
+                let (x0, y0) = points[i - 1];
+                let (x1, y1) = points[i];
+                y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+            }
+        }
+    }
+}
+
+/// A mode shape sampled on a uniform grid over [0, L]; zero outside the path, since a
+/// pedestrian off the structure loads nothing.
+#[derive(Clone, Debug)]
+pub struct ShapeTable {
+    dx_m: f64,
+    inv_dx: f64,
+    values: Vec<f64>,
+}
+
+impl ShapeTable {
+    /// φ(x) by linear interpolation; 0 outside [0, L].
+    #[inline]
+    pub fn value(&self, x_m: f64) -> f64 {
+        if x_m < 0.0 {
+            return 0.0;
+        }
+        let s = x_m * self.inv_dx;
+        let i = s as usize;
+        if i + 1 >= self.values.len() {
+            return if i + 1 == self.values.len() && s <= i as f64 { self.values[i] } else { 0.0 };
+        }
+        let f = s - i as f64;
+        self.values[i] + f * (self.values[i + 1] - self.values[i])
+    }
+
+    /// Grid spacing, m.
+    pub fn dx_m(&self) -> f64 {
+        self.dx_m
+    }
+
+    /// Largest |φ| on the grid, used to check the user's unit-maximum scaling.
+    pub fn max_abs(&self) -> f64 {
+        self.values.iter().fold(0.0, |m, v| m.max(v.abs()))
+    }
+
+    /// True if any sample is NaN or infinite.
+    pub fn has_non_finite(&self) -> bool {
+        self.values.iter().any(|v| !v.is_finite())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Eq. 44 (Aberfeldy) peaks at −1.026 at x = 31.881 m (reference/mode_shapes.md).
+    #[test]
+    fn aberfeldy_eq44_minimum() {
+        let e = ShapeExpr::parse("0.11867 - 1845.64/(4*pi*(x-31.881)^2 + 513.413*pi)").unwrap();
+        let s = ModeShape::Expr(e);
+        assert!((s.value(31.881) + 1.026).abs() < 1e-3, "{}", s.value(31.881));
+    }
+
+    #[test]
+    fn unknown_name_is_rejected() {
+        let err = ShapeExpr::parse("sin(k*x)").unwrap_err();
+        assert!(err.contains("`k`"), "{err}");
+    }
+
+    #[test]
+    fn mirror_is_antisymmetric() {
+        let s = ModeShape::Mirror {
+            about_m: 34.0,
+            shape: Box::new(ModeShape::Sine { length_m: 68.0, half_waves: 2 }),
+        };
+        for x in [3.0, 10.0, 20.0, 33.0] {
+            assert!((s.value(x) + s.value(68.0 - x)).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn table_interpolates_and_clamps() {
+        let s = ModeShape::Table(vec![(0.0, 0.0), (17.0, 1.0), (34.0, 0.0)]);
+        assert!((s.value(8.5) - 0.5).abs() < 1e-12);
+        assert_eq!(s.value(-1.0), 0.0);
+        assert_eq!(s.value(40.0), 0.0);
+    }
+
+    #[test]
+    fn tabulated_matches_closed_form() {
+        let s = ModeShape::Sine { length_m: 63.0, half_waves: 1 };
+        let t = s.tabulate(63.0, 0.01);
+        for x in [0.0, 1.234, 31.5, 62.99, 63.0] {
+            assert!((t.value(x) - s.value(x)).abs() < 1e-5, "x = {x}");
+        }
+        assert_eq!(t.value(63.5), 0.0);
+        assert_eq!(t.value(-0.1), 0.0);
+    }
+}
