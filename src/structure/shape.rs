@@ -6,12 +6,13 @@
 
 use exmex::{Express, FlatEx};
 use std::fmt;
+use std::sync::Arc;
 
 /// A compiled safe expression of `x` (and the constant `pi`), e.g. Eq. 44.
 #[derive(Clone)]
 pub struct ShapeExpr {
     source: String,
-    flat: FlatEx<f64>,
+    flat: Box<FlatEx<f64>>,
     /// For each variable of `flat` (alphabetical, as exmex orders them): true = x, false = pi.
     slots: Vec<bool>,
 }
@@ -25,7 +26,8 @@ impl fmt::Debug for ShapeExpr {
 impl ShapeExpr {
     /// Parse `source`; the only names allowed are `x` (m) and `pi`.
     pub fn parse(source: &str) -> Result<Self, String> {
-        let flat = exmex::parse::<f64>(source).map_err(|e| format!("cannot parse expression: {e}"))?;
+        let flat =
+            exmex::parse::<f64>(source).map_err(|e| format!("cannot parse expression: {e}"))?;
         let mut slots = Vec::new();
         for name in flat.var_names() {
             match name.as_str() {
@@ -38,7 +40,11 @@ impl ShapeExpr {
                 }
             }
         }
-        let shape = Self { source: source.to_string(), flat, slots };
+        let shape = Self {
+            source: source.to_string(),
+            flat: Box::new(flat),
+            slots,
+        };
         shape.eval(0.0)?;
         Ok(shape)
     }
@@ -54,7 +60,9 @@ impl ShapeExpr {
             .iter()
             .map(|&is_x| if is_x { x } else { std::f64::consts::PI })
             .collect();
-        self.flat.eval(&vars).map_err(|e| format!("cannot evaluate expression at x = {x}: {e}"))
+        self.flat
+            .eval(&vars)
+            .map_err(|e| format!("cannot evaluate expression at x = {x}: {e}"))
     }
 }
 
@@ -72,6 +80,8 @@ pub enum ModeShape {
     /// `shape(x)` for x ≤ about, `−shape(2·about − x)` beyond: an antisymmetric continuation
     /// (used for Złotnicka's first mode, MODELS.md "Structures used by the thesis").
     Mirror { about_m: f64, shape: Box<ModeShape> },
+    /// Already sampled (a study tabulates each declared shape once, not per run).
+    Sampled(ShapeTable),
 }
 
 impl ModeShape {
@@ -81,9 +91,10 @@ impl ModeShape {
         match self {
             ModeShape::Expr(e) => e.eval(x_m).unwrap_or(f64::NAN),
             ModeShape::Polynomial(c) => c.iter().rev().fold(0.0, |acc, &ck| acc * x_m + ck),
-            ModeShape::Sine { length_m, half_waves } => {
-                (f64::from(*half_waves) * std::f64::consts::PI * x_m / length_m).sin()
-            }
+            ModeShape::Sine {
+                length_m,
+                half_waves,
+            } => (f64::from(*half_waves) * std::f64::consts::PI * x_m / length_m).sin(),
             ModeShape::Table(points) => interpolate(points, x_m),
             ModeShape::Mirror { about_m, shape } => {
                 if x_m <= *about_m {
@@ -92,6 +103,7 @@ impl ModeShape {
                     -shape.value(2.0 * about_m - x_m)
                 }
             }
+            ModeShape::Sampled(t) => t.value(x_m),
         }
     }
 
@@ -99,8 +111,18 @@ impl ModeShape {
     pub fn tabulate(&self, length_m: f64, dx_m: f64) -> ShapeTable {
         let n = (length_m / dx_m).ceil().max(1.0) as usize;
         let dx = length_m / n as f64;
+        if let ModeShape::Sampled(t) = self
+            && t.values.len() == n + 1
+            && t.dx_m == dx
+        {
+            return t.clone();
+        }
         let values = (0..=n).map(|i| self.value(i as f64 * dx)).collect();
-        ShapeTable { dx_m: dx, inv_dx: 1.0 / dx, values }
+        ShapeTable {
+            dx_m: dx,
+            inv_dx: 1.0 / dx,
+            values,
+        }
     }
 }
 
@@ -124,12 +146,12 @@ fn interpolate(points: &[(f64, f64)], x: f64) -> f64 {
 }
 
 /// A mode shape sampled on a uniform grid over [0, L]; zero outside the path, since a
-/// pedestrian off the structure loads nothing.
+/// pedestrian off the structure loads nothing. Cloning shares the samples.
 #[derive(Clone, Debug)]
 pub struct ShapeTable {
     dx_m: f64,
     inv_dx: f64,
-    values: Vec<f64>,
+    values: Arc<[f64]>,
 }
 
 impl ShapeTable {
@@ -142,7 +164,11 @@ impl ShapeTable {
         let s = x_m * self.inv_dx;
         let i = s as usize;
         if i + 1 >= self.values.len() {
-            return if i + 1 == self.values.len() && s <= i as f64 { self.values[i] } else { 0.0 };
+            return if i + 1 == self.values.len() && s <= i as f64 {
+                self.values[i]
+            } else {
+                0.0
+            };
         }
         let f = s - i as f64;
         self.values[i] + f * (self.values[i + 1] - self.values[i])
@@ -173,7 +199,11 @@ mod tests {
     fn aberfeldy_eq44_minimum() {
         let e = ShapeExpr::parse("0.11867 - 1845.64/(4*pi*(x-31.881)^2 + 513.413*pi)").unwrap();
         let s = ModeShape::Expr(e);
-        assert!((s.value(31.881) + 1.026).abs() < 1e-3, "{}", s.value(31.881));
+        assert!(
+            (s.value(31.881) + 1.026).abs() < 1e-3,
+            "{}",
+            s.value(31.881)
+        );
     }
 
     #[test]
@@ -186,7 +216,10 @@ mod tests {
     fn mirror_is_antisymmetric() {
         let s = ModeShape::Mirror {
             about_m: 34.0,
-            shape: Box::new(ModeShape::Sine { length_m: 68.0, half_waves: 2 }),
+            shape: Box::new(ModeShape::Sine {
+                length_m: 68.0,
+                half_waves: 2,
+            }),
         };
         for x in [3.0, 10.0, 20.0, 33.0] {
             assert!((s.value(x) + s.value(68.0 - x)).abs() < 1e-12);
@@ -203,7 +236,10 @@ mod tests {
 
     #[test]
     fn tabulated_matches_closed_form() {
-        let s = ModeShape::Sine { length_m: 63.0, half_waves: 1 };
+        let s = ModeShape::Sine {
+            length_m: 63.0,
+            half_waves: 1,
+        };
         let t = s.tabulate(63.0, 0.01);
         for x in [0.0, 1.234, 31.5, 62.99, 63.0] {
             assert!((t.value(x) - s.value(x)).abs() < 1e-5, "x = {x}");

@@ -1,1 +1,514 @@
-//! study (under construction).
+//! Study files: parsing with located errors, validation, and expansion into seeded runs.
+//!
+//! A study is parsed once into [`spec::StudySpec`] (every scalar a [`param::Param`]); every
+//! varying parameter gets a slot; [`Study::plan`] turns a run index into the run's picks
+//! without materialising the whole run list, so a million-run study costs no memory here.
+
+pub mod build;
+pub mod keypath;
+pub mod located;
+pub mod param;
+pub mod spec;
+pub mod visit;
+
+use located::{Loc, StudyError};
+use param::{Cell, Pick};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use sha2::{Digest, Sha256};
+use spec::{CellSpec, StudySpec};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use visit::{Variation, Visit};
+
+/// A varying parameter of the study.
+#[derive(Clone, Debug)]
+pub struct SlotInfo {
+    /// Dotted key path, also the output column name.
+    pub path: String,
+    /// Where it was written.
+    pub loc: Loc,
+    /// How it varies.
+    pub variation: Variation,
+}
+
+/// Case rows after loading (inline or CSV).
+#[derive(Clone, Debug)]
+pub struct Cases {
+    /// Label per row (`case_label` column); the row number if none was given.
+    pub labels: Vec<String>,
+    /// The dotted paths the rows set.
+    pub columns: Vec<String>,
+}
+
+/// The runs of one scenario.
+#[derive(Clone, Debug)]
+pub struct ScenarioPlan {
+    /// Scenario name.
+    pub name: String,
+    /// Grid axes (slot ids), first axis varies slowest.
+    pub axes: Vec<usize>,
+    /// Random and choice slots drawn per sample.
+    pub random: Vec<usize>,
+    /// Whether the case rows multiply this scenario.
+    pub uses_cases: bool,
+    /// Runs of this scenario.
+    pub runs: u64,
+    /// Index of its first run in the study.
+    pub first_run: u64,
+}
+
+/// One run: a grid point × case × Monte Carlo sample of a scenario.
+#[derive(Clone, Debug)]
+pub struct RunPlan {
+    /// Position in the study's run order.
+    pub index: u64,
+    /// Stable id: a hash of (scenario, case, grid coordinates by value, sample).
+    pub id: u64,
+    /// Scenario index.
+    pub scenario: usize,
+    /// Case row, if the scenario uses cases.
+    pub case: Option<usize>,
+    /// Monte Carlo sample index.
+    pub sample: u32,
+    /// Per slot: what this run picked (unused slots hold `Index(0)`).
+    pub picks: Vec<Pick>,
+}
+
+impl RunPlan {
+    /// The id as 16 hex digits (the `run_id` column).
+    pub fn id_hex(&self) -> String {
+        format!("{:016x}", self.id)
+    }
+}
+
+/// A parsed, validated study ready to expand.
+#[derive(Debug)]
+pub struct Study {
+    /// The study file.
+    pub path: PathBuf,
+    /// Its contents.
+    pub text: String,
+    /// SHA-256 of the contents, hex.
+    pub hash: String,
+    /// The parsed study.
+    pub spec: StudySpec,
+    /// Varying parameters by slot.
+    pub slots: Vec<SlotInfo>,
+    /// Case rows, if any.
+    pub cases: Option<Cases>,
+    /// Runs per scenario.
+    pub plans: Vec<ScenarioPlan>,
+    /// Mode shapes per structure, sampled once.
+    pub shapes: BTreeMap<String, Vec<crate::structure::ModeShape>>,
+}
+
+impl Study {
+    /// Read, parse and validate a study file.
+    pub fn load(path: &Path) -> Result<Study, StudyError> {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            StudyError::new(
+                path,
+                Loc::default(),
+                "",
+                format!("cannot read study file: {e}"),
+            )
+        })?;
+        Study::from_text(path, text)
+    }
+
+    /// Parse and validate study text (`path` names it in errors and anchors relative files).
+    pub fn from_text(path: &Path, text: String) -> Result<Study, StudyError> {
+        let mut spec: StudySpec =
+            serde_saphyr::from_str(&text).map_err(|e| parse_error(path, &text, &e))?;
+        let hash = format!("{:x}", Sha256::digest(text.as_bytes()));
+        let err = |loc: Loc, key: &str, msg: String| {
+            StudyError::new(path, loc, key, msg).with_source(&text)
+        };
+
+        // Record every param's path, then turn case columns into case params.
+        spec.visit("", &mut |_| {});
+        let cases = load_cases(path, &text, &mut spec)?;
+
+        let mut slots = Vec::new();
+        let mut bound_error = None;
+        spec.visit("", &mut |p| {
+            if bound_error.is_none()
+                && let Some(msg) = build::check_bounds(p.path(), &p.cells())
+            {
+                bound_error = Some(err(p.loc(), p.path(), msg));
+            }
+            let variation = p.variation();
+            if !matches!(variation, Variation::Fixed) {
+                p.set_slot(slots.len());
+                slots.push(SlotInfo {
+                    path: p.path().to_string(),
+                    loc: p.loc(),
+                    variation,
+                });
+            }
+        });
+        if let Some(e) = bound_error {
+            return Err(e);
+        }
+        let samples = spec.monte_carlo.samples.value;
+        if samples == 0 {
+            return Err(err(
+                spec::loc_of(&spec.monte_carlo.samples),
+                "monte_carlo.samples",
+                "samples must be at least 1".into(),
+            ));
+        }
+
+        let mut plans = Vec::new();
+        let mut first_run = 0u64;
+        for s in &spec.scenarios {
+            let name = s.name.value.clone();
+            let mut prefixes = vec![
+                "solver.".to_string(),
+                format!("structures.{}.", s.structure.value),
+                format!("scenarios.{name}."),
+            ];
+            prefixes.extend(
+                s.pedestrians
+                    .iter()
+                    .map(|p| format!("cohorts.{}.", p.cohort.value)),
+            );
+            let relevant = |i: &usize| {
+                prefixes
+                    .iter()
+                    .any(|pre| slots[*i].path.starts_with(pre.as_str()))
+            };
+            let ids: Vec<usize> = (0..slots.len()).filter(relevant).collect();
+            let axes: Vec<usize> = ids
+                .iter()
+                .copied()
+                .filter(|&i| matches!(slots[i].variation, Variation::Grid(_)))
+                .collect();
+            let random: Vec<usize> = ids
+                .iter()
+                .copied()
+                .filter(|&i| {
+                    matches!(
+                        slots[i].variation,
+                        Variation::Random(_) | Variation::Choice(..)
+                    )
+                })
+                .collect();
+            let uses_cases = ids
+                .iter()
+                .any(|&i| matches!(slots[i].variation, Variation::Case(_)));
+            let grid: u64 = axes
+                .iter()
+                .map(|&i| grid_len(&slots[i].variation) as u64)
+                .product();
+            let n_cases = if uses_cases {
+                cases.as_ref().map_or(1, |c| c.labels.len() as u64)
+            } else {
+                1
+            };
+            let runs = grid * n_cases * u64::from(samples);
+            plans.push(ScenarioPlan {
+                name,
+                axes,
+                random,
+                uses_cases,
+                runs,
+                first_run,
+            });
+            first_run += runs;
+        }
+        let shapes = build::sample_shapes(path, &text, &spec)?;
+        let study = Study {
+            path: path.to_path_buf(),
+            text,
+            hash,
+            spec,
+            slots,
+            cases,
+            plans,
+            shapes,
+        };
+        build::validate(&study)?;
+        Ok(study)
+    }
+
+    /// Total number of runs.
+    pub fn run_count(&self) -> u64 {
+        self.plans.iter().map(|p| p.runs).sum()
+    }
+
+    /// Directory that relative file names in the study are resolved against.
+    pub fn dir(&self) -> &Path {
+        self.path.parent().unwrap_or(Path::new("."))
+    }
+
+    /// A located error with the source line attached.
+    pub fn error(&self, loc: Loc, key: &str, message: impl Into<String>) -> StudyError {
+        StudyError::new(&self.path, loc, key, message).with_source(&self.text)
+    }
+
+    /// The run at `index` in run order: scenario, then case, then grid (first axis slowest),
+    /// then sample. Its id and random draws depend only on the seed, the scenario, the case,
+    /// the grid coordinates (by value) and the sample index.
+    pub fn plan(&self, index: u64) -> RunPlan {
+        let si = self
+            .plans
+            .iter()
+            .rposition(|p| p.first_run <= index)
+            .expect("index in range");
+        let plan = &self.plans[si];
+        let mut rest = index - plan.first_run;
+        let samples = u64::from(self.spec.monte_carlo.samples.value);
+        let sample = (rest % samples) as u32;
+        rest /= samples;
+        let mut picks = vec![Pick::Index(0); self.slots.len()];
+        let mut key = Sha256::new();
+        key.update(plan.name.as_bytes());
+        for &a in plan.axes.iter().rev() {
+            let n = grid_len(&self.slots[a].variation) as u64;
+            let i = (rest % n) as usize;
+            rest /= n;
+            picks[a] = Pick::Index(i);
+        }
+        for &a in &plan.axes {
+            let Pick::Index(i) = picks[a] else {
+                unreachable!()
+            };
+            key.update([0u8]);
+            key.update(self.slots[a].path.as_bytes());
+            key.update([1u8]);
+            key.update(
+                grid_cell(&self.slots[a].variation, i)
+                    .to_string()
+                    .as_bytes(),
+            );
+        }
+        let case = plan.uses_cases.then_some(rest as usize);
+        if let (Some(c), Some(cases)) = (case, &self.cases) {
+            key.update([2u8]);
+            key.update(cases.labels[c].as_bytes());
+            for (i, s) in self.slots.iter().enumerate() {
+                if matches!(s.variation, Variation::Case(_)) {
+                    picks[i] = Pick::Index(c);
+                }
+            }
+        }
+        key.update([3u8]);
+        key.update(sample.to_le_bytes());
+        let id = u64::from_le_bytes(key.finalize()[..8].try_into().expect("8 bytes"));
+        for &r in &plan.random {
+            let mut rng = ChaCha8Rng::seed_from_u64(self.spec.seed);
+            rng.set_stream(stream_key(id, &self.slots[r].path));
+            picks[r] = match &self.slots[r].variation {
+                Variation::Random(d) => Pick::Num(d.sample(&mut rng)),
+                Variation::Choice(values, weights) => {
+                    Pick::Index(pick_choice(&mut rng, values.len(), weights.as_deref()))
+                }
+                _ => unreachable!("random slots are random or choice"),
+            };
+        }
+        RunPlan {
+            index,
+            id,
+            scenario: si,
+            case,
+            sample,
+            picks,
+        }
+    }
+
+    /// The input cells of a run for the varying parameters that apply to its scenario.
+    pub fn inputs(&self, run: &RunPlan) -> Vec<(usize, Cell)> {
+        let plan = &self.plans[run.scenario];
+        let mut out = Vec::new();
+        for (i, s) in self.slots.iter().enumerate() {
+            let applies = plan.axes.contains(&i)
+                || plan.random.contains(&i)
+                || (plan.uses_cases && matches!(s.variation, Variation::Case(_)));
+            if !applies {
+                continue;
+            }
+            let cell = match (&s.variation, run.picks[i]) {
+                (
+                    Variation::Grid(v) | Variation::Case(v) | Variation::Choice(v, _),
+                    Pick::Index(k),
+                ) => v[k].clone(),
+                (_, Pick::Num(x)) => Cell::Num(x),
+                _ => continue,
+            };
+            out.push((i, cell));
+        }
+        out
+    }
+}
+
+fn grid_len(v: &Variation) -> usize {
+    match v {
+        Variation::Grid(c) => c.len(),
+        _ => 1,
+    }
+}
+
+fn grid_cell(v: &Variation, i: usize) -> Cell {
+    match v {
+        Variation::Grid(c) => c[i].clone(),
+        _ => Cell::Num(0.0),
+    }
+}
+
+fn stream_key(run_id: u64, path: &str) -> u64 {
+    let mut h = Sha256::new();
+    h.update(run_id.to_le_bytes());
+    h.update(path.as_bytes());
+    u64::from_le_bytes(h.finalize()[..8].try_into().expect("8 bytes"))
+}
+
+fn pick_choice(rng: &mut ChaCha8Rng, n: usize, weights: Option<&[f64]>) -> usize {
+    match weights {
+        None => rng.random_range(0..n),
+        Some(w) => {
+            let total: f64 = w.iter().sum();
+            let mut u = rng.random::<f64>() * total;
+            for (i, wi) in w.iter().enumerate() {
+                if u < *wi {
+                    return i;
+                }
+                u -= wi;
+            }
+            n - 1
+        }
+    }
+}
+
+fn parse_error(path: &Path, text: &str, e: &serde_saphyr::Error) -> StudyError {
+    let loc = e.location().map(Loc::from).unwrap_or_default();
+    let raw = e.without_snippet().to_string();
+    let first = raw.lines().next().unwrap_or("invalid study file");
+    let message = first.split(" at line ").next().unwrap_or(first).to_string();
+    let key = keypath::key_path_at(text, loc.line as usize, loc.column as usize);
+    let mut err = StudyError::new(path, loc, key, message).with_source(text);
+    if raw.contains("unknown field") {
+        err = err.help("check the spelling; DESIGN.md and `stride schema` list every key");
+    }
+    err
+}
+
+fn load_cases(path: &Path, text: &str, spec: &mut StudySpec) -> Result<Option<Cases>, StudyError> {
+    let Some(cases) = &spec.cases else {
+        return Ok(None);
+    };
+    let mut columns: Vec<(String, Loc)> = cases
+        .columns
+        .iter()
+        .map(|c| (c.value.clone(), spec::loc_of(c)))
+        .collect();
+    let mut labels = Vec::new();
+    let mut rows: Vec<(Vec<CellSpec>, Loc)> = Vec::new();
+    for (i, r) in cases.rows.iter().enumerate() {
+        labels.push(r.value.label.clone().unwrap_or_else(|| i.to_string()));
+        rows.push((r.value.values.clone(), spec::loc_of(r)));
+    }
+    if let Some(csv_name) = &cases.csv {
+        let file = path
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join(&csv_name.value);
+        let cerr = |line: u32, msg: String| {
+            StudyError::new(&file, Loc { line, column: 1 }, "cases.csv", msg)
+        };
+        let mut rdr = csv::Reader::from_path(&file).map_err(|e| {
+            StudyError::new(
+                path,
+                spec::loc_of(csv_name),
+                "cases.csv",
+                format!("cannot read cases CSV {}: {e}", file.display()),
+            )
+            .with_source(text)
+        })?;
+        let header: Vec<String> = rdr
+            .headers()
+            .map_err(|e| cerr(1, e.to_string()))?
+            .iter()
+            .map(str::to_string)
+            .collect();
+        let label_col = header.iter().position(|h| h == "label");
+        if !columns.is_empty() {
+            return Err(StudyError::new(
+                path,
+                spec::loc_of(csv_name),
+                "cases.csv",
+                "give either `columns` + `rows` or `csv`, not both",
+            )
+            .with_source(text));
+        }
+        columns = header
+            .iter()
+            .filter(|h| *h != "label")
+            .map(|h| (h.clone(), Loc { line: 1, column: 1 }))
+            .collect();
+        for (i, rec) in rdr.records().enumerate() {
+            let line = i as u32 + 2;
+            let rec = rec.map_err(|e| cerr(line, e.to_string()))?;
+            labels.push(
+                label_col.map_or_else(|| i.to_string(), |c| rec.get(c).unwrap_or("").to_string()),
+            );
+            let vals = rec
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| Some(*j) != label_col)
+                .map(|(_, v)| {
+                    v.trim()
+                        .parse::<f64>()
+                        .map_or_else(|_| CellSpec::Str(v.trim().to_string()), CellSpec::Num)
+                })
+                .collect();
+            rows.push((vals, Loc { line, column: 1 }));
+        }
+    }
+    if rows.is_empty() {
+        return Err(
+            StudyError::new(path, Loc::default(), "cases", "`cases` has no rows").with_source(text),
+        );
+    }
+    for (vals, loc) in &rows {
+        if vals.len() != columns.len() {
+            return Err(StudyError::new(
+                path,
+                *loc,
+                "cases.rows",
+                format!(
+                    "row has {} values but there are {} columns",
+                    vals.len(),
+                    columns.len()
+                ),
+            )
+            .with_source(text));
+        }
+    }
+    for (j, (col, loc)) in columns.iter().enumerate() {
+        let cells: Vec<CellSpec> = rows.iter().map(|(v, _)| v[j].clone()).collect();
+        let mut found = false;
+        let mut failure = None;
+        spec.visit("", &mut |p| {
+            if p.path() == col {
+                found = true;
+                if let Err(e) = p.set_case(&cells) {
+                    failure = Some(e);
+                }
+            }
+        });
+        if let Some(e) = failure {
+            return Err(StudyError::new(path, *loc, col.as_str(), e).with_source(text));
+        }
+        if !found {
+            return Err(StudyError::new(path, *loc, col.as_str(), format!("case column `{col}` names no parameter of the study"))
+                .help("write the dotted path of a value that is set in the study, e.g. cohorts.ts1.speed (the key must be present, even as a placeholder)")
+                .with_source(text));
+        }
+    }
+    Ok(Some(Cases {
+        labels,
+        columns: columns.into_iter().map(|c| c.0).collect(),
+    }))
+}

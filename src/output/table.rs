@@ -1,0 +1,156 @@
+//! A column-oriented table builder: rows are pushed as (column, value) pairs, columns appear
+//! in first-seen order, and missing cells are null. Converted to an Arrow record batch for
+//! Parquet.
+
+use arrow::array::{
+    ArrayRef, BooleanBuilder, Float64Builder, StringBuilder, UInt32Builder, UInt64Builder,
+};
+use arrow::datatypes::{DataType, Field, Schema};
+use arrow::record_batch::RecordBatch;
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// A typed output value.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    /// Float64 column.
+    F64(f64),
+    /// UInt32 column.
+    U32(u32),
+    /// UInt64 column.
+    U64(u64),
+    /// Boolean column.
+    Bool(bool),
+    /// Utf8 column.
+    Str(String),
+}
+
+impl Value {
+    fn data_type(&self) -> DataType {
+        match self {
+            Value::F64(_) => DataType::Float64,
+            Value::U32(_) => DataType::UInt32,
+            Value::U64(_) => DataType::UInt64,
+            Value::Bool(_) => DataType::Boolean,
+            Value::Str(_) => DataType::Utf8,
+        }
+    }
+
+    /// The value as f64 for numeric comparisons.
+    pub fn as_f64(&self) -> Option<f64> {
+        match *self {
+            Value::F64(v) => Some(v),
+            Value::U32(v) => Some(f64::from(v)),
+            Value::U64(v) => Some(v as f64),
+            Value::Bool(b) => Some(if b { 1.0 } else { 0.0 }),
+            Value::Str(_) => None,
+        }
+    }
+}
+
+/// One output row.
+pub type Row = Vec<(String, Value)>;
+
+/// Rows collected column-wise.
+#[derive(Default, Debug, Clone)]
+pub struct Table {
+    names: Vec<String>,
+    types: Vec<DataType>,
+    index: HashMap<String, usize>,
+    columns: Vec<Vec<Option<Value>>>,
+    rows: usize,
+}
+
+impl Table {
+    /// Append a row; a column's type is set by its first value (a later value of another
+    /// type is stored as null, which never happens for stride's own columns).
+    pub fn push(&mut self, row: Row) {
+        for (name, value) in row {
+            let i = match self.index.get(&name) {
+                Some(&i) => i,
+                None => {
+                    let i = self.names.len();
+                    self.index.insert(name.clone(), i);
+                    self.names.push(name);
+                    self.types.push(value.data_type());
+                    self.columns.push(vec![None; self.rows]);
+                    i
+                }
+            };
+            let col = &mut self.columns[i];
+            col.resize(self.rows, None);
+            let ok = value.data_type() == self.types[i];
+            col.push(ok.then_some(value));
+        }
+        self.rows += 1;
+        for col in &mut self.columns {
+            col.resize(self.rows, None);
+        }
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.rows
+    }
+
+    /// True when there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.rows == 0
+    }
+
+    /// Column names in order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// A column's cells, if it exists.
+    pub fn column(&self, name: &str) -> Option<&[Option<Value>]> {
+        self.index.get(name).map(|&i| self.columns[i].as_slice())
+    }
+
+    /// Convert to an Arrow record batch (all columns nullable).
+    pub fn to_batch(&self) -> RecordBatch {
+        let fields: Vec<Field> = self
+            .names
+            .iter()
+            .zip(&self.types)
+            .map(|(n, t)| Field::new(n, t.clone(), true))
+            .collect();
+        let arrays: Vec<ArrayRef> = self
+            .columns
+            .iter()
+            .zip(&self.types)
+            .map(|(c, t)| build_array(c, t))
+            .collect();
+        let schema = Arc::new(Schema::new(fields));
+        if arrays.is_empty() {
+            return RecordBatch::new_empty(schema);
+        }
+        RecordBatch::try_new(schema, arrays).expect("columns have equal length and matching types")
+    }
+}
+
+fn build_array(cells: &[Option<Value>], t: &DataType) -> ArrayRef {
+    macro_rules! fill {
+        ($builder:expr, $variant:ident) => {{
+            let mut b = $builder;
+            for c in cells {
+                match c {
+                    Some(Value::$variant(v)) => b.append_value(v.clone()),
+                    _ => b.append_null(),
+                }
+            }
+            Arc::new(b.finish()) as ArrayRef
+        }};
+    }
+    match t {
+        DataType::Float64 => fill!(Float64Builder::with_capacity(cells.len()), F64),
+        DataType::UInt32 => fill!(UInt32Builder::with_capacity(cells.len()), U32),
+        DataType::UInt64 => fill!(UInt64Builder::with_capacity(cells.len()), U64),
+        DataType::Boolean => fill!(BooleanBuilder::with_capacity(cells.len()), Bool),
+        _ => fill!(
+            StringBuilder::with_capacity(cells.len(), cells.len() * 8),
+            Str
+        ),
+    }
+}

@@ -1,0 +1,163 @@
+//! `stride check`: compare a study's results with the published values of its `expect:`
+//! list and render a table of expected vs got with sources.
+
+use super::RunReport;
+use crate::output::{Table, Value};
+use crate::study::Study;
+use crate::study::spec::{CellSpec, ExpectSpec};
+use crate::study::visit::cell_text;
+use std::collections::HashSet;
+
+/// One expectation's outcome.
+#[derive(Clone, Debug)]
+pub struct CheckRow {
+    /// Scenario name.
+    pub scenario: String,
+    /// Selection (case, grid coordinates, pedestrian) as text.
+    pub selection: String,
+    /// Metric column.
+    pub metric: String,
+    /// Published value.
+    pub expected: f64,
+    /// Mean over the matching ok runs, if any.
+    pub got: Option<f64>,
+    /// Matching runs.
+    pub n: usize,
+    /// Tolerance as text.
+    pub tolerance: String,
+    /// Where the value was published.
+    pub source: String,
+    /// Within tolerance.
+    pub pass: bool,
+}
+
+fn matches_cell(v: Option<&Value>, c: &CellSpec) -> bool {
+    match (v, c) {
+        (Some(Value::Str(s)), CellSpec::Str(t)) => s == t,
+        (Some(v), CellSpec::Num(x)) => v
+            .as_f64()
+            .is_some_and(|a| (a - x).abs() <= 1e-9 * x.abs().max(1.0)),
+        _ => false,
+    }
+}
+
+fn cell(t: &Table, col: &str, row: usize) -> Option<Value> {
+    t.column(col).and_then(|c| c[row].clone())
+}
+
+fn selected_runs(e: &ExpectSpec, runs: &Table) -> Vec<usize> {
+    (0..runs.len())
+        .filter(
+            |&r| matches!(cell(runs, "scenario", r), Some(Value::Str(s)) if s == e.scenario.value),
+        )
+        .filter(|&r| matches!(cell(runs, "status", r), Some(Value::Str(s)) if s == "ok"))
+        .filter(|&r| match &e.case {
+            None => true,
+            Some(CellSpec::Num(i)) => cell(runs, "case", r).and_then(|v| v.as_f64()) == Some(*i),
+            Some(c @ CellSpec::Str(_)) => matches_cell(cell(runs, "case_label", r).as_ref(), c),
+        })
+        .filter(|&r| {
+            e.at.iter()
+                .all(|(path, c)| matches_cell(cell(runs, path, r).as_ref(), c))
+        })
+        .collect()
+}
+
+/// Evaluate every expectation of the study against a finished run.
+pub fn compare(study: &Study, report: &RunReport) -> Vec<CheckRow> {
+    let runs = &report.runs_table;
+    let peds = &report.pedestrians_table;
+    study
+        .spec
+        .expect
+        .iter()
+        .map(|e| {
+            let rows = selected_runs(e, runs);
+            let values: Vec<f64> = match e.pedestrian {
+                None => rows.iter().filter_map(|&r| cell(runs, &e.metric.value, r).and_then(|v| v.as_f64())).collect(),
+                Some(p) => {
+                    let ids: HashSet<String> = rows
+                        .iter()
+                        .filter_map(|&r| match cell(runs, "run_id", r) {
+                            Some(Value::Str(s)) => Some(s),
+                            _ => None,
+                        })
+                        .collect();
+                    (0..peds.len())
+                        .filter(|&r| matches!(cell(peds, "run_id", r), Some(Value::Str(s)) if ids.contains(&s)))
+                        .filter(|&r| cell(peds, "pedestrian", r).and_then(|v| v.as_f64()) == Some(f64::from(p)))
+                        .filter_map(|r| cell(peds, &e.metric.value, r).and_then(|v| v.as_f64()))
+                        .collect()
+                }
+            };
+            let got = (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64);
+            let tol = e.abs_tol.unwrap_or(0.0).max(e.rel_tol.unwrap_or(0.0) * e.value.abs());
+            let pass = got.is_some_and(|g| (g - e.value).abs() <= tol + 1e-12);
+            let mut sel: Vec<String> = Vec::new();
+            if let Some(c) = &e.case {
+                sel.push(format!("case {}", cell_text(c)));
+            }
+            sel.extend(e.at.iter().map(|(k, v)| format!("{}={}", k.rsplit('.').next().unwrap_or(k), cell_text(v))));
+            if let Some(p) = e.pedestrian {
+                sel.push(format!("ped {p}"));
+            }
+            let tolerance = match (e.rel_tol, e.abs_tol) {
+                (Some(r), None) => format!("±{:.0}%", r * 100.0),
+                (None, Some(a)) => format!("±{a}"),
+                (Some(r), Some(a)) => format!("±max({:.0}%, {a})", r * 100.0),
+                (None, None) => "exact".into(),
+            };
+            CheckRow {
+                scenario: e.scenario.value.clone(),
+                selection: sel.join(" "),
+                metric: e.metric.value.clone(),
+                expected: e.value,
+                got,
+                n: values.len(),
+                tolerance,
+                source: e.source.clone().unwrap_or_default(),
+                pass,
+            }
+        })
+        .collect()
+}
+
+/// A plain-text table of the comparison.
+pub fn render(study: &Study, rows: &[CheckRow]) -> String {
+    let mut out = format!("{} ({})\n", study.spec.study.value, study.path.display());
+    out += &format!(
+        "  {:<4} {:<18} {:<26} {:<18} {:>9} {:>9} {:>8} {:>10}  {}\n",
+        "", "scenario", "selection", "metric", "expected", "got", "diff", "tolerance", "source"
+    );
+    for r in rows {
+        let (got, diff) = match r.got {
+            Some(g) => (
+                format!("{g:.4}"),
+                format!(
+                    "{:+.1}%",
+                    100.0 * (g - r.expected) / r.expected.abs().max(1e-12)
+                ),
+            ),
+            None => ("-".into(), "no runs".into()),
+        };
+        out += &format!(
+            "  {:<4} {:<18} {:<26} {:<18} {:>9.4} {:>9} {:>8} {:>10}  {}\n",
+            if r.pass { "ok" } else { "MISS" },
+            r.scenario,
+            r.selection,
+            r.metric,
+            r.expected,
+            got,
+            diff,
+            r.tolerance,
+            r.source
+        );
+    }
+    let missed = rows.iter().filter(|r| !r.pass).count();
+    out += &format!(
+        "  {} of {} expectation(s) met\n",
+        rows.len() - missed,
+        rows.len()
+    );
+    out
+}

@@ -1,0 +1,533 @@
+//! From the parsed study to the numerical core: physical checks with located errors, and
+//! (per run) the structures and pedestrians the solver takes.
+
+use super::Study;
+use super::located::StudyError;
+use super::param::{Cell, Param};
+use super::spec::{ModelSpec, ShapeSpec, StructureSpec, StudySpec, loc_of};
+use crate::structure::{ModeShape, SHAPE_DX_M, ShapeExpr};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// A physical bound on a numeric parameter, chosen by the last key of its path.
+struct Rule {
+    key: &'static str,
+    /// Only where the path contains this segment (e.g. `modes`), if set.
+    within: Option<&'static str>,
+    ok: fn(f64) -> bool,
+    what: &'static str,
+}
+
+const RULES: &[Rule] = &[
+    Rule {
+        key: "mass",
+        within: None,
+        ok: |v| v > 0.0,
+        what: "a mass must be > 0 kg",
+    },
+    Rule {
+        key: "frequency",
+        within: None,
+        ok: |v| v > 0.0,
+        what: "a frequency must be > 0 Hz",
+    },
+    Rule {
+        key: "damping",
+        within: Some("modes"),
+        ok: |v| (0.0..1.0).contains(&v),
+        what: "a modal damping ratio must be in [0, 1) (a fraction: 0.84 % is 0.0084)",
+    },
+    Rule {
+        key: "damping",
+        within: Some("smd"),
+        ok: |v| v >= 0.0,
+        what: "an SMD damping must be >= 0 N s/m",
+    },
+    Rule {
+        key: "damping_ratio",
+        within: None,
+        ok: |v| (0.0..1.0).contains(&v),
+        what: "a damping ratio must be in [0, 1) (a fraction: 12 % is 0.12)",
+    },
+    Rule {
+        key: "stiffness",
+        within: None,
+        ok: |v| v >= 0.0,
+        what: "a stiffness must be >= 0 N/m",
+    },
+    Rule {
+        key: "natural_frequency",
+        within: None,
+        ok: |v| v > 0.0,
+        what: "a natural frequency must be > 0 Hz",
+    },
+    Rule {
+        key: "step_frequency",
+        within: None,
+        ok: |v| v > 0.0,
+        what: "a step frequency must be > 0 Hz",
+    },
+    Rule {
+        key: "speed",
+        within: None,
+        ok: |v| v >= 0.0,
+        what: "a speed must be >= 0 m/s",
+    },
+    Rule {
+        key: "step_length",
+        within: None,
+        ok: |v| v > 0.0,
+        what: "a step length must be > 0 m",
+    },
+    Rule {
+        key: "height",
+        within: None,
+        ok: |v| v > 0.0,
+        what: "a height must be > 0 m",
+    },
+    Rule {
+        key: "length",
+        within: None,
+        ok: |v| v > 0.0,
+        what: "a length must be > 0 m",
+    },
+    Rule {
+        key: "dt",
+        within: None,
+        ok: |v| v > 0.0 && v <= 0.05,
+        what: "dt must be in (0, 0.05] s",
+    },
+    Rule {
+        key: "count",
+        within: None,
+        ok: |v| v >= 1.0,
+        what: "count must be at least 1",
+    },
+    Rule {
+        key: "duration",
+        within: None,
+        ok: |v| v > 0.0,
+        what: "a duration must be > 0 s",
+    },
+    Rule {
+        key: "tail",
+        within: None,
+        ok: |v| v >= 0.0,
+        what: "a tail must be >= 0 s",
+    },
+    Rule {
+        key: "transient",
+        within: None,
+        ok: |v| v >= 0.0,
+        what: "a transient must be >= 0 s",
+    },
+    Rule {
+        key: "enter_at",
+        within: None,
+        ok: |v| v >= 0.0,
+        what: "an entry time must be >= 0 s",
+    },
+    Rule {
+        key: "rest_length",
+        within: None,
+        ok: |v| v > 0.0,
+        what: "a leg rest length must be > 0 m",
+    },
+    Rule {
+        key: "leg_stiffness",
+        within: None,
+        ok: |v| v > 0.0,
+        what: "a leg stiffness must be > 0 N/m",
+    },
+    Rule {
+        key: "attack_angle",
+        within: None,
+        ok: |v| v > 0.0 && v < 90.0,
+        what: "an attack angle must be in (0, 90) degrees from the horizontal",
+    },
+    Rule {
+        key: "dof",
+        within: None,
+        ok: |v| v == 1.0 || v == 2.0,
+        what: "dof must be 1 (BM1) or 2 (BM2)",
+    },
+    Rule {
+        key: "acceleration",
+        within: None,
+        ok: |v| v >= 0.0,
+        what: "an acceleration amplitude must be >= 0 m/s²",
+    },
+    Rule {
+        key: "k1",
+        within: None,
+        ok: |v| v > 0.0,
+        what: "k1 must be > 0 (Table 7)",
+    },
+    Rule {
+        key: "k2",
+        within: None,
+        ok: |v| v > 0.0,
+        what: "k2 must be > 0 (Table 8)",
+    },
+    Rule {
+        key: "k3",
+        within: None,
+        ok: |v| v > 0.0,
+        what: "k3 must be > 0 (Table 9)",
+    },
+    Rule {
+        key: "k4",
+        within: None,
+        ok: |v| v > 0.0,
+        what: "k4 must be > 0",
+    },
+];
+
+/// Check what can be checked before running (bounds are checked while parsing, by
+/// [`check_bounds`]): references between scenarios, structures and cohorts, model/surface combinations,
+/// response points on the path, and the time step against the highest frequency.
+pub fn validate(study: &Study) -> Result<(), StudyError> {
+    check_references(study)?;
+    check_structures(study)?;
+    Ok(())
+}
+
+/// The first physical bound that a listed value of the parameter at `path` breaks.
+pub fn check_bounds(path: &str, cells: &[Cell]) -> Option<String> {
+    let segments: Vec<&str> = path.split('.').collect();
+    let last = segments.last()?;
+    RULES
+        .iter()
+        .filter(|r| r.key == *last && r.within.is_none_or(|w| segments.contains(&w)))
+        .find_map(|rule| {
+            cells.iter().find_map(|c| match c {
+                Cell::Num(v) if !(rule.ok)(*v) => Some(format!("{} (got {v})", rule.what)),
+                _ => None,
+            })
+        })
+}
+
+fn check_references(study: &Study) -> Result<(), StudyError> {
+    let spec = &study.spec;
+    let mut names = std::collections::BTreeSet::new();
+    for s in &spec.scenarios {
+        if !names.insert(s.name.value.as_str()) {
+            return Err(study.error(
+                loc_of(&s.name),
+                "scenarios.name",
+                format!("scenario `{}` is defined twice", s.name.value),
+            ));
+        }
+        let Some(structure) = spec.structures.get(&s.structure.value) else {
+            return Err(study
+                .error(
+                    loc_of(&s.structure),
+                    &format!("scenarios.{}.structure", s.name.value),
+                    format!("no structure named `{}`", s.structure.value),
+                )
+                .help(format!(
+                    "defined structures: {}",
+                    spec.structures
+                        .keys()
+                        .cloned()
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )));
+        };
+        if s.pedestrians.is_empty() {
+            return Err(study.error(
+                loc_of(&s.name),
+                &format!("scenarios.{}.pedestrians", s.name.value),
+                "a scenario needs at least one pedestrian",
+            ));
+        }
+        let mut bipedal = 0;
+        for (i, p) in s.pedestrians.iter().enumerate() {
+            let key = format!("scenarios.{}.pedestrians.{i}.cohort", s.name.value);
+            let Some(c) = spec.cohorts.get(&p.cohort.value) else {
+                return Err(study
+                    .error(
+                        loc_of(&p.cohort),
+                        &key,
+                        format!("no cohort named `{}`", p.cohort.value),
+                    )
+                    .help(format!(
+                        "defined cohorts: {}",
+                        spec.cohorts.keys().cloned().collect::<Vec<_>>().join(", ")
+                    )));
+            };
+            if matches!(c.model.value, ModelSpec::Bipedal(_)) {
+                bipedal += 1;
+            }
+        }
+        if bipedal != 0 && bipedal != s.pedestrians.len() {
+            return Err(study
+                .error(
+                    loc_of(&s.name),
+                    &format!("scenarios.{}.pedestrians", s.name.value),
+                    "bipedal and MF/SMD pedestrians cannot share a scenario yet",
+                )
+                .help("split them into two scenarios"));
+        }
+        if structure.surface.is_some() {
+            if bipedal == 0 {
+                return Err(study
+                    .error(loc_of(&s.structure), &format!("scenarios.{}.structure", s.name.value), "moving-force and SMD pedestrians need a modal structure (with `modes`), not a surface")
+                    .help("use a bipedal model on rigid or prescribed surfaces"));
+            }
+            if s.duration.is_none() {
+                return Err(study.error(
+                    loc_of(&s.name),
+                    &format!("scenarios.{}.duration", s.name.value),
+                    "a scenario on a surface needs a `duration` (s)",
+                ));
+            }
+        }
+    }
+    for (name, c) in &spec.cohorts {
+        let key = format!("cohorts.{name}");
+        let bip = matches!(c.model.value, ModelSpec::Bipedal(_));
+        match (&c.dlf, bip) {
+            (Some(d), true) => {
+                return Err(study.error(
+                    loc_of(d),
+                    &format!("{key}.dlf"),
+                    "bipedal models make their own forces: remove `dlf`",
+                ));
+            }
+            (None, false) => return Err(study
+                .error(
+                    loc_of(&c.model),
+                    &format!("{key}.dlf"),
+                    "moving-force and SMD cohorts need `dlf` (list per harmonic, or a law name)",
+                )
+                .help("e.g. `dlf: [0.27]` or `dlf: young-2001`")),
+            _ => {}
+        }
+        let gait = [
+            c.step_frequency.is_some(),
+            c.speed.is_some(),
+            c.step_length.is_some(),
+        ]
+        .iter()
+        .filter(|b| **b)
+        .count();
+        if gait != 2 {
+            return Err(study
+                .error(
+                    loc_of(&c.model),
+                    &key,
+                    format!("give exactly two of step_frequency, speed, step_length (got {gait})"),
+                )
+                .help("speed = step_frequency × step_length fixes the third"));
+        }
+    }
+    for (i, e) in spec.expect.iter().enumerate() {
+        if !names.contains(e.scenario.value.as_str()) {
+            return Err(study.error(
+                loc_of(&e.scenario),
+                &format!("expect.{i}.scenario"),
+                format!("no scenario named `{}`", e.scenario.value),
+            ));
+        }
+        if e.rel_tol.is_none() && e.abs_tol.is_none() {
+            return Err(study.error(
+                loc_of(&e.metric),
+                &format!("expect.{i}"),
+                "an expectation needs `rel_tol` or `abs_tol`",
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn check_structures(study: &Study) -> Result<(), StudyError> {
+    for (name, s) in &study.spec.structures {
+        check_structure(study, name, s)?;
+    }
+    Ok(())
+}
+
+fn check_structure(study: &Study, name: &str, s: &StructureSpec) -> Result<(), StudyError> {
+    let key = format!("structures.{name}");
+    if s.surface.is_some() {
+        if !s.modes.is_empty() || s.length.is_some() {
+            let loc = s.surface.as_ref().map(loc_of).unwrap_or_default();
+            return Err(study.error(
+                loc,
+                &key,
+                "a structure has either `surface` or `length` + `modes`, not both",
+            ));
+        }
+        return Ok(());
+    }
+    let Some(length) = &s.length else {
+        return Err(study.error(
+            Default::default(),
+            &key,
+            format!("structure `{name}` needs `length` (m) and `modes`, or a `surface`"),
+        ));
+    };
+    if s.modes.is_empty() {
+        return Err(study.error(
+            length.loc,
+            &format!("{key}.modes"),
+            format!("structure `{name}` has no modes"),
+        ));
+    }
+    let lengths = numbers(length);
+    for (pname, x) in &s.points {
+        for &xv in &numbers(x) {
+            if lengths.iter().any(|&l| xv < 0.0 || xv > l) {
+                return Err(study.error(
+                    x.loc,
+                    &format!("{key}.points.{pname}"),
+                    format!(
+                        "response point at {xv} m is off the walking path [0, {}] m",
+                        lengths[0]
+                    ),
+                ));
+            }
+        }
+    }
+    let dts = numbers(&study.spec.solver.dt);
+    for (i, m) in s.modes.iter().enumerate() {
+        for f in numbers(&m.frequency) {
+            for &dt in &dts {
+                if dt * f > 0.02 {
+                    return Err(study
+                        .error(study.spec.solver.dt.loc, "solver.dt", format!("dt = {dt} s is too large for mode {i} of `{name}` at {f} Hz (need dt·f ≤ 0.02)"))
+                        .help(format!("use dt ≤ {:.1e} s", 0.02 / f)));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn numbers(p: &Param<f64>) -> Vec<f64> {
+    p.listed_values().into_iter().copied().collect()
+}
+
+/// Build a mode shape as declared; CSV files are read relative to `dir`.
+pub fn mode_shape(spec: &ShapeSpec, dir: &Path) -> Result<ModeShape, String> {
+    Ok(match spec {
+        ShapeSpec::Expr(e) => ModeShape::Expr(ShapeExpr::parse(e)?),
+        ShapeSpec::Polynomial(c) => {
+            if c.is_empty() {
+                return Err("a polynomial needs at least one coefficient".into());
+            }
+            ModeShape::Polynomial(c.clone())
+        }
+        ShapeSpec::Sine(s) => {
+            if s.length.is_nan() || s.length <= 0.0 || s.half_waves == 0 {
+                return Err("sine needs length > 0 and half_waves >= 1".into());
+            }
+            ModeShape::Sine {
+                length_m: s.length,
+                half_waves: s.half_waves,
+            }
+        }
+        ShapeSpec::Table(points) => {
+            ModeShape::Table(table_points(points.iter().map(|p| (p[0], p[1])).collect())?)
+        }
+        ShapeSpec::Csv(name) => {
+            let file = dir.join(name);
+            let mut rdr = csv::Reader::from_path(&file)
+                .map_err(|e| format!("cannot read mode shape CSV {}: {e}", file.display()))?;
+            let header = rdr
+                .headers()
+                .map_err(|e| format!("{}: {e}", file.display()))?
+                .clone();
+            let col = |n: &str| header.iter().position(|h| h.trim() == n);
+            let (Some(xi), Some(pi)) = (col("x"), col("phi")) else {
+                return Err(format!(
+                    "{}: needs columns `x` and `phi` (found: {})",
+                    file.display(),
+                    header.iter().collect::<Vec<_>>().join(", ")
+                ));
+            };
+            let mut pts = Vec::new();
+            for (i, rec) in rdr.records().enumerate() {
+                let rec = rec.map_err(|e| format!("{}:{}: {e}", file.display(), i + 2))?;
+                let num = |j: usize| {
+                    rec.get(j)
+                        .and_then(|v| v.trim().parse::<f64>().ok())
+                        .ok_or_else(|| {
+                            format!(
+                                "{}:{}: not a number in column {}",
+                                file.display(),
+                                i + 2,
+                                j + 1
+                            )
+                        })
+                };
+                pts.push((num(xi)?, num(pi)?));
+            }
+            ModeShape::Table(table_points(pts).map_err(|e| format!("{}: {e}", file.display()))?)
+        }
+        ShapeSpec::Mirror(m) => ModeShape::Mirror {
+            about_m: m.about,
+            shape: Box::new(mode_shape(&m.shape.value, dir)?),
+        },
+    })
+}
+
+fn table_points(mut pts: Vec<(f64, f64)>) -> Result<Vec<(f64, f64)>, String> {
+    if pts.len() < 2 {
+        return Err("a shape table needs at least two (x, phi) points".into());
+    }
+    if pts.iter().any(|p| !p.0.is_finite() || !p.1.is_finite()) {
+        return Err("a shape table has a non-finite value".into());
+    }
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if pts.windows(2).any(|w| w[0].0 == w[1].0) {
+        return Err("a shape table has two points at the same x".into());
+    }
+    Ok(pts)
+}
+
+/// Every declared mode shape, checked over its structure's path and, where the length is
+/// fixed, sampled once for all runs.
+pub fn sample_shapes(
+    study_path: &Path,
+    text: &str,
+    spec: &StudySpec,
+) -> Result<BTreeMap<String, Vec<ModeShape>>, StudyError> {
+    let dir = study_path.parent().unwrap_or(Path::new("."));
+    let mut out = BTreeMap::new();
+    for (name, s) in &spec.structures {
+        let Some(length) = s
+            .length
+            .as_ref()
+            .and_then(|l| l.listed_values().first().copied().copied())
+        else {
+            continue;
+        };
+        let mut shapes = Vec::new();
+        for (i, m) in s.modes.iter().enumerate() {
+            let key = format!("structures.{name}.modes.{i}.shape");
+            let err = |msg: String| {
+                StudyError::new(study_path, loc_of(&m.shape), key.as_str(), msg).with_source(text)
+            };
+            let shape = mode_shape(&m.shape.value, dir).map_err(err)?;
+            let table = shape.tabulate(length, SHAPE_DX_M);
+            if table.has_non_finite() {
+                return Err(err(
+                    "the shape is not finite everywhere on the path (check the expression)".into(),
+                ));
+            }
+            if table.max_abs() == 0.0 {
+                return Err(err("the shape is zero everywhere on the path".into()));
+            }
+            let fixed = s.length.as_ref().and_then(|l| l.as_fixed()).is_some();
+            shapes.push(if fixed {
+                ModeShape::Sampled(table)
+            } else {
+                shape
+            });
+        }
+        out.insert(name.clone(), shapes);
+    }
+    Ok(out)
+}

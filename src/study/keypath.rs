@@ -1,0 +1,152 @@
+//! Recover the dotted key path at a line and column of a YAML text, for parse errors that
+//! carry a location but no path. Handles block mappings, block sequences (as indices) and
+//! flow mappings on one line, which covers how studies are written.
+
+/// The key path (e.g. `cohorts.tsp2.model.smd`) of the node at `line`:`column` (1-based).
+pub fn key_path_at(text: &str, line: usize, column: usize) -> String {
+    let lines: Vec<&str> = text.lines().collect();
+    if line == 0 || line > lines.len() {
+        return String::new();
+    }
+    let prefix: String = lines[line - 1]
+        .chars()
+        .take(column.saturating_sub(1))
+        .collect();
+    let rest: String = lines[line - 1]
+        .chars()
+        .skip(column.saturating_sub(1))
+        .collect();
+    let mut keys = flow_keys(&prefix);
+    keys.extend(key_at(rest.trim_start_matches("- ")));
+    let mut idx = line - 1;
+    loop {
+        let ind = indentation(lines[idx]);
+        let is_item = is_item_line(lines[idx]);
+        if is_item {
+            let siblings = (0..idx)
+                .rev()
+                .map(|j| lines[j])
+                .filter(|l| !is_blank(l))
+                .take_while(|l| indentation(l) > ind || (indentation(l) == ind && is_item_line(l)))
+                .filter(|l| indentation(l) == ind)
+                .count();
+            keys.insert(0, siblings.to_string());
+        }
+        let parent = (0..idx).rev().find(|&j| {
+            let l = lines[j];
+            !is_blank(l)
+                && (indentation(l) < ind || (is_item && indentation(l) == ind && !is_item_line(l)))
+        });
+        let Some(j) = parent else { break };
+        if !is_item_line(lines[j])
+            && let Some(k) = block_key(lines[j].trim_start())
+        {
+            keys.insert(0, k);
+        }
+        idx = j;
+    }
+    keys.join(".")
+}
+
+fn is_blank(l: &str) -> bool {
+    let t = l.trim_start();
+    t.is_empty() || t.starts_with('#')
+}
+
+fn is_item_line(l: &str) -> bool {
+    let t = l.trim_start();
+    t.starts_with("- ") || t == "-"
+}
+
+fn indentation(l: &str) -> usize {
+    l.len() - l.trim_start().len()
+}
+
+fn block_key(t: &str) -> Option<String> {
+    let end = t.find(':')?;
+    let k = t[..end].trim().trim_matches('"').trim_matches('\'');
+    (!k.is_empty() && !k.contains(' ') && !k.starts_with('{')).then(|| k.to_string())
+}
+
+/// A still-open flow collection in a line prefix.
+enum Open {
+    Map(Option<String>),
+    Seq(usize),
+}
+
+/// Keys and indices of the still-open flow collections (and the last key) in a line prefix.
+fn flow_keys(prefix: &str) -> Vec<String> {
+    let mut stack: Vec<Open> = vec![Open::Map(None)];
+    let mut token = String::new();
+    for c in prefix.chars() {
+        match c {
+            '{' => stack.push(Open::Map(None)),
+            '[' => stack.push(Open::Seq(0)),
+            '}' | ']' => {
+                stack.pop();
+                if stack.is_empty() {
+                    stack.push(Open::Map(None));
+                }
+            }
+            ':' => {
+                let k = token
+                    .trim()
+                    .trim_start_matches("- ")
+                    .trim_matches('"')
+                    .to_string();
+                if !k.is_empty()
+                    && let Some(Open::Map(slot)) = stack.last_mut()
+                {
+                    *slot = Some(k);
+                }
+            }
+            ',' => {
+                if let Some(Open::Seq(i)) = stack.last_mut() {
+                    *i += 1;
+                }
+            }
+            _ => {
+                token.push(c);
+                continue;
+            }
+        }
+        token.clear();
+    }
+    stack
+        .into_iter()
+        .filter_map(|o| match o {
+            Open::Map(k) => k,
+            Open::Seq(i) => Some(i.to_string()),
+        })
+        .collect()
+}
+
+/// The key written at the start of `rest`, if `rest` starts with `key:`.
+fn key_at(rest: &str) -> Option<String> {
+    let end = rest.find(':')?;
+    let k = &rest[..end];
+    (!k.is_empty()
+        && k.chars()
+            .all(|c| c.is_alphanumeric() || c == '_' || c == '-'))
+    .then(|| k.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TEXT: &str = "study: x\ncohorts:\n  tsp2:\n    mass: 80\n    model:\n      smd: { parameters: silva, mas: 3 }\nscenarios:\n  - name: a\n    structure: s\n  - name: b\n    structure: t\n";
+
+    #[test]
+    fn block_and_flow_paths() {
+        assert_eq!(key_path_at(TEXT, 4, 11), "cohorts.tsp2.mass");
+        assert_eq!(key_path_at(TEXT, 6, 38), "cohorts.tsp2.model.smd.mas");
+        assert_eq!(key_path_at(TEXT, 4, 5), "cohorts.tsp2.mass");
+        assert_eq!(
+            key_path_at("a: [{ b: 1 }, { c: [1, 2] }]\n", 1, 25),
+            "a.1.c.1"
+        );
+        assert_eq!(key_path_at(TEXT, 11, 16), "scenarios.1.structure");
+        assert_eq!(key_path_at(TEXT, 9, 16), "scenarios.0.structure");
+    }
+}

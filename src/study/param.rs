@@ -1,0 +1,422 @@
+//! Study scalars that may vary: a fixed value, a grid axis, a random draw, or a case column.
+//!
+//! Every scalar of a study file is a [`Param`]. It is parsed as an externally tagged map
+//! (`{ grid: [...] }`, `{ normal: { mean, sd } }`) with its own source location, so a typo
+//! or a bad value points at its own line (DESIGN.md "Variation is written where the value
+//! is used").
+
+use super::located::Loc;
+use rand::Rng;
+use rand_distr::{Distribution, LogNormal, Normal, Uniform};
+use serde::de::{self, DeserializeOwned, IntoDeserializer, MapAccess, Visitor};
+use serde::{Deserialize, Deserializer};
+use std::fmt;
+use std::marker::PhantomData;
+
+/// A value a [`Param`] can hold: numbers (`f64`, `u32`) or names (laws, parameter sets).
+pub trait ParamValue: DeserializeOwned + Clone + fmt::Debug {
+    /// The value as a number, if it is one (for `linspace` and distributions).
+    fn from_f64(v: f64) -> Option<Self>;
+    /// How the value appears in an output column.
+    fn cell(&self) -> Cell;
+}
+
+impl ParamValue for f64 {
+    fn from_f64(v: f64) -> Option<Self> {
+        Some(v)
+    }
+    fn cell(&self) -> Cell {
+        Cell::Num(*self)
+    }
+}
+
+impl ParamValue for u32 {
+    fn from_f64(v: f64) -> Option<Self> {
+        (v >= 0.0 && v.fract() == 0.0 && v <= f64::from(u32::MAX)).then_some(v as u32)
+    }
+    fn cell(&self) -> Cell {
+        Cell::Num(f64::from(*self))
+    }
+}
+
+/// One value of an input column in the output tables: a number or a name.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Cell {
+    /// Numeric input.
+    Num(f64),
+    /// Named input (law, parameter set, foot-placement rule, ...).
+    Str(String),
+}
+
+impl fmt::Display for Cell {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Cell::Num(v) => write!(f, "{v}"),
+            Cell::Str(s) => f.write_str(s),
+        }
+    }
+}
+
+/// A random distribution of a numeric input, drawn once per Monte Carlo sample.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Dist {
+    /// Uniform on [low, high).
+    Uniform { low: f64, high: f64 },
+    /// Normal with mean and standard deviation.
+    Normal { mean: f64, sd: f64 },
+    /// Log-normal given by the mean and sd of the variable itself.
+    LogNormal { mean: f64, sd: f64 },
+    /// Normal restricted to [min, max] by rejection.
+    TruncatedNormal {
+        mean: f64,
+        sd: f64,
+        min: f64,
+        max: f64,
+    },
+}
+
+impl Dist {
+    fn check(&self) -> Result<(), String> {
+        let ok = match *self {
+            Dist::Uniform { low, high } => low < high,
+            Dist::Normal { sd, .. } => sd >= 0.0,
+            Dist::LogNormal { mean, sd } => mean > 0.0 && sd >= 0.0,
+            Dist::TruncatedNormal { sd, min, max, mean } => {
+                sd > 0.0 && min < max && mean.is_finite()
+            }
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(match self {
+                Dist::Uniform { .. } => "uniform needs [low, high] with low < high".into(),
+                Dist::Normal { .. } => "normal needs sd >= 0".into(),
+                Dist::LogNormal { .. } => "lognormal needs mean > 0 and sd >= 0".into(),
+                Dist::TruncatedNormal { .. } => {
+                    "truncated_normal needs sd > 0 and min < max".into()
+                }
+            })
+        }
+    }
+
+    /// Draw one value.
+    pub fn sample<R: Rng>(&self, rng: &mut R) -> f64 {
+        match *self {
+            Dist::Uniform { low, high } => Uniform::new(low, high).map_or(low, |u| u.sample(rng)),
+            Dist::Normal { mean, sd } => Normal::new(mean, sd).map_or(mean, |n| n.sample(rng)),
+            Dist::LogNormal { mean, sd } => {
+                let s2 = (1.0 + (sd / mean).powi(2)).ln();
+                LogNormal::new(mean.ln() - s2 / 2.0, s2.sqrt()).map_or(mean, |d| d.sample(rng))
+            }
+            Dist::TruncatedNormal { mean, sd, min, max } => {
+                let n = Normal::new(mean, sd).expect("checked at parse time");
+                (0..10_000)
+                    .map(|_| n.sample(rng))
+                    .find(|v| (min..=max).contains(v))
+                    .unwrap_or(mean.clamp(min, max))
+            }
+        }
+    }
+}
+
+/// How a [`Param`] varies.
+#[derive(Clone, Debug)]
+pub enum Kind<T> {
+    /// One value for every run.
+    Fixed(T),
+    /// A grid axis: the study is the cartesian product of all axes.
+    Grid(Vec<T>),
+    /// A draw per Monte Carlo sample from a numeric distribution.
+    Random(Dist),
+    /// A draw per Monte Carlo sample from listed values, with optional weights.
+    Choice {
+        values: Vec<T>,
+        weights: Option<Vec<f64>>,
+    },
+    /// Set row by row by `cases:` (one value per case row).
+    Case(Vec<T>),
+}
+
+/// A study scalar with the place it was written.
+#[derive(Clone, Debug)]
+pub struct Param<T> {
+    /// How it varies.
+    pub kind: Kind<T>,
+    /// Where it was written in the study file.
+    pub loc: Loc,
+    /// Dotted key path, e.g. `cohorts.tsp2.mass` (set after parsing).
+    pub path: String,
+    /// Index into a run's picks for varying parameters (set at expansion).
+    pub slot: usize,
+}
+
+impl<T: ParamValue> Param<T> {
+    /// A fixed value (for defaults).
+    pub fn fixed(v: T) -> Self {
+        Param {
+            kind: Kind::Fixed(v),
+            loc: Loc::default(),
+            path: String::new(),
+            slot: usize::MAX,
+        }
+    }
+
+    /// The fixed value, if the parameter does not vary.
+    pub fn as_fixed(&self) -> Option<&T> {
+        match &self.kind {
+            Kind::Fixed(v) => Some(v),
+            _ => None,
+        }
+    }
+
+    /// Every value the parameter can take that is known before running (for validation).
+    pub fn listed_values(&self) -> Vec<&T> {
+        match &self.kind {
+            Kind::Fixed(v) => vec![v],
+            Kind::Grid(v) | Kind::Case(v) | Kind::Choice { values: v, .. } => v.iter().collect(),
+            Kind::Random(_) => vec![],
+        }
+    }
+}
+
+/// What a run picked for one varying parameter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Pick {
+    /// Index into the grid, choice or case values.
+    Index(usize),
+    /// A random draw.
+    Num(f64),
+}
+
+impl<T: ParamValue> Param<T> {
+    /// The value in a run, given the run's picks (indexed by slot).
+    pub fn get(&self, picks: &[Pick]) -> T {
+        let pick = picks.get(self.slot).copied();
+        match (&self.kind, pick) {
+            (Kind::Fixed(v), _) => v.clone(),
+            (
+                Kind::Grid(v) | Kind::Case(v) | Kind::Choice { values: v, .. },
+                Some(Pick::Index(i)),
+            ) => v[i].clone(),
+            (Kind::Random(_), Some(Pick::Num(x))) => {
+                T::from_f64(x).expect("random params are numeric")
+            }
+            (kind, pick) => unreachable!("param {} ({kind:?}) has no pick ({pick:?})", self.path),
+        }
+    }
+}
+
+impl<'de, T: ParamValue> Deserialize<'de> for Param<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = serde_saphyr::Spanned::<KindRepr<T>>::deserialize(d)?;
+        Ok(Param {
+            kind: s.value.0,
+            loc: Loc::from(s.referenced),
+            path: String::new(),
+            slot: usize::MAX,
+        })
+    }
+}
+
+struct KindRepr<T>(Kind<T>);
+
+impl<'de, T: ParamValue> Deserialize<'de> for KindRepr<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(KindVisitor(PhantomData))
+    }
+}
+
+struct KindVisitor<T>(PhantomData<T>);
+
+macro_rules! scalar_visit {
+    ($name:ident, $ty:ty) => {
+        fn $name<E: de::Error>(self, v: $ty) -> Result<Self::Value, E> {
+            T::deserialize(v.into_deserializer()).map(|t| KindRepr(Kind::Fixed(t)))
+        }
+    };
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MeanSd {
+    mean: f64,
+    sd: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Truncated {
+    mean: f64,
+    sd: f64,
+    min: f64,
+    max: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WeightedChoice<T> {
+    values: Vec<T>,
+    weights: Vec<f64>,
+}
+
+const FORMS: &[&str] = &[
+    "grid",
+    "linspace",
+    "uniform",
+    "normal",
+    "lognormal",
+    "truncated_normal",
+    "choice",
+];
+
+impl<'de, T: ParamValue> Visitor<'de> for KindVisitor<T> {
+    type Value = KindRepr<T>;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a value, or a map with one of: grid, linspace, uniform, normal, lognormal, truncated_normal, choice")
+    }
+
+    scalar_visit!(visit_f64, f64);
+    scalar_visit!(visit_i64, i64);
+    scalar_visit!(visit_u64, u64);
+    scalar_visit!(visit_bool, bool);
+
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+        T::deserialize(v.into_deserializer()).map(|t| KindRepr(Kind::Fixed(t)))
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+        let Some(key) = map.next_key::<String>()? else {
+            return Err(de::Error::custom(
+                "empty map: expected a value or one of grid, linspace, uniform, normal, lognormal, truncated_normal, choice",
+            ));
+        };
+        let numeric = |what: &str| -> Result<(), A::Error> {
+            if T::from_f64(0.0).is_none() {
+                Err(de::Error::custom(format!(
+                    "`{what}` needs a numeric parameter; use grid or choice for names"
+                )))
+            } else {
+                Ok(())
+            }
+        };
+        let kind = match key.as_str() {
+            "grid" => {
+                let v: Vec<T> = map.next_value()?;
+                if v.is_empty() {
+                    return Err(de::Error::custom("grid needs at least one value"));
+                }
+                Kind::Grid(v)
+            }
+            "linspace" => {
+                numeric("linspace")?;
+                let (a, b, n): (f64, f64, u32) = map.next_value()?;
+                if n < 1 {
+                    return Err(de::Error::custom(
+                        "linspace needs [start, stop, count] with count >= 1",
+                    ));
+                }
+                let step = if n > 1 {
+                    (b - a) / f64::from(n - 1)
+                } else {
+                    0.0
+                };
+                let values = (0..n)
+                    .map(|i| T::from_f64(a + step * f64::from(i)))
+                    .collect::<Option<Vec<T>>>()
+                    .ok_or_else(|| {
+                        de::Error::custom(
+                            "linspace values do not fit this parameter (whole numbers needed?)",
+                        )
+                    })?;
+                Kind::Grid(values)
+            }
+            "uniform" => {
+                numeric("uniform")?;
+                let (low, high): (f64, f64) = map.next_value()?;
+                Kind::Random(Dist::Uniform { low, high })
+            }
+            "normal" => {
+                numeric("normal")?;
+                let MeanSd { mean, sd } = map.next_value()?;
+                Kind::Random(Dist::Normal { mean, sd })
+            }
+            "lognormal" => {
+                numeric("lognormal")?;
+                let MeanSd { mean, sd } = map.next_value()?;
+                Kind::Random(Dist::LogNormal { mean, sd })
+            }
+            "truncated_normal" => {
+                numeric("truncated_normal")?;
+                let Truncated { mean, sd, min, max } = map.next_value()?;
+                Kind::Random(Dist::TruncatedNormal { mean, sd, min, max })
+            }
+            "choice" => {
+                let w: WeightedOrPlain<T> = map.next_value()?;
+                match w {
+                    WeightedOrPlain::Plain(values) => Kind::Choice {
+                        values,
+                        weights: None,
+                    },
+                    WeightedOrPlain::Weighted(WeightedChoice { values, weights }) => {
+                        if weights.len() != values.len()
+                            || weights.iter().any(|w| w.is_nan() || *w < 0.0)
+                            || weights.iter().sum::<f64>() <= 0.0
+                        {
+                            return Err(de::Error::custom(
+                                "choice weights must be as many as the values, non-negative, not all zero",
+                            ));
+                        }
+                        Kind::Choice {
+                            values,
+                            weights: Some(weights),
+                        }
+                    }
+                }
+            }
+            other => return Err(de::Error::unknown_field(other, FORMS)),
+        };
+        if let Kind::Random(d) = &kind {
+            d.check().map_err(de::Error::custom)?;
+        }
+        if let Kind::Choice { values, .. } = &kind
+            && values.is_empty()
+        {
+            return Err(de::Error::custom("choice needs at least one value"));
+        }
+        if let Some(extra) = map.next_key::<String>()? {
+            return Err(de::Error::custom(format!(
+                "unexpected `{extra}`: a parameter takes exactly one of {}",
+                FORMS.join(", ")
+            )));
+        }
+        Ok(KindRepr(kind))
+    }
+}
+
+/// `choice: [a, b]` or `choice: { values: [a, b], weights: [1, 3] }`.
+enum WeightedOrPlain<T> {
+    Plain(Vec<T>),
+    Weighted(WeightedChoice<T>),
+}
+
+impl<'de, T: ParamValue> Deserialize<'de> for WeightedOrPlain<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(PhantomData<T>);
+        impl<'de, T: ParamValue> Visitor<'de> for V<T> {
+            type Value = WeightedOrPlain<T>;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a list of values, or { values: [...], weights: [...] }")
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {
+                Vec::<T>::deserialize(de::value::SeqAccessDeserializer::new(seq))
+                    .map(WeightedOrPlain::Plain)
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+                WeightedChoice::<T>::deserialize(de::value::MapAccessDeserializer::new(map))
+                    .map(WeightedOrPlain::Weighted)
+            }
+        }
+        d.deserialize_any(V(PhantomData))
+    }
+}

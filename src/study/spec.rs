@@ -1,0 +1,556 @@
+//! The study file as written (DESIGN.md "Study file"): serde types with every scalar a
+//! [`Param`], parsed with `deny_unknown_fields` so a typo points at its own line.
+
+use super::located::Loc;
+use super::param::{Cell, Param, ParamValue};
+use serde::Deserialize;
+use serde_saphyr::Spanned;
+use std::collections::BTreeMap;
+
+/// A name written in the study (cohort, structure, law), with its location.
+pub type Name = Spanned<String>;
+
+impl ParamValue for String {
+    fn from_f64(_: f64) -> Option<Self> {
+        None
+    }
+    fn cell(&self) -> Cell {
+        Cell::Str(self.clone())
+    }
+}
+
+/// The whole study file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudySpec {
+    /// Study name; output goes to `<out>/<study>/`.
+    pub study: Spanned<String>,
+    /// Free text.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// Master seed: every run's random stream derives from it.
+    #[serde(default)]
+    pub seed: u64,
+    /// Integrator settings.
+    #[serde(default)]
+    pub solver: SolverSpec,
+    /// Structures and surfaces by name.
+    pub structures: BTreeMap<String, StructureSpec>,
+    /// Pedestrian cohorts by name.
+    pub cohorts: BTreeMap<String, CohortSpec>,
+    /// Scenarios: which pedestrians walk on which structure.
+    pub scenarios: Vec<ScenarioSpec>,
+    /// Monte Carlo samples per grid point.
+    #[serde(default)]
+    pub monte_carlo: MonteCarloSpec,
+    /// Published tables as rows of values that change together.
+    #[serde(default)]
+    pub cases: Option<CasesSpec>,
+    /// Published values checked by `stride check`.
+    #[serde(default)]
+    pub expect: Vec<ExpectSpec>,
+}
+
+/// Integrator settings (`solver:`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSpec {
+    /// Time step, s.
+    #[serde(default = "default_dt")]
+    pub dt: Param<f64>,
+    /// `rk4` (default) or `newmark`.
+    #[serde(default = "default_integrator")]
+    pub integrator: Param<String>,
+}
+
+fn default_dt() -> Param<f64> {
+    Param::fixed(0.001)
+}
+
+fn default_integrator() -> Param<String> {
+    Param::fixed("rk4".into())
+}
+
+impl Default for SolverSpec {
+    fn default() -> Self {
+        SolverSpec {
+            dt: default_dt(),
+            integrator: default_integrator(),
+        }
+    }
+}
+
+/// A structure (modal) or a surface (rigid, prescribed motion).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StructureSpec {
+    /// Walking path on the structure, m.
+    #[serde(default)]
+    pub length: Option<Param<f64>>,
+    /// Vertical modes.
+    #[serde(default)]
+    pub modes: Vec<ModeSpec>,
+    /// Response points: name → position along the path, m.
+    #[serde(default)]
+    pub points: BTreeMap<String, Param<f64>>,
+    /// UK NA to BS EN 1991-2 factors for the Eq. 2 limit check.
+    #[serde(default)]
+    pub uk_na: Option<UkNaSpec>,
+    /// A surface instead of modes: `rigid` or `{ sine: {...} }`.
+    #[serde(default)]
+    pub surface: Option<Spanned<SurfaceSpec>>,
+}
+
+/// Eq. 2 factors (Tables 7–9): a_limit = 1.0 k1 k2 k3 k4, within 0.5–2.0 m/s².
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UkNaSpec {
+    /// Site usage factor k1 (Table 7).
+    pub k1: Param<f64>,
+    /// Route redundancy factor k2 (Table 8).
+    pub k2: Param<f64>,
+    /// Structure height factor k3 (Table 9).
+    pub k3: Param<f64>,
+    /// Exposure factor k4 (1.0 unless determined otherwise).
+    #[serde(default = "one")]
+    pub k4: Param<f64>,
+}
+
+fn one() -> Param<f64> {
+    Param::fixed(1.0)
+}
+
+/// A surface with no modes.
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum SurfaceSpec {
+    /// Motionless ground.
+    Rigid,
+    /// y(t) = d sin(2π f t + φ) (Eqs. 34–35).
+    Sine(Box<SineSpec>),
+}
+
+/// Prescribed sinusoidal surface motion.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SineSpec {
+    /// Acceleration amplitude, m/s².
+    pub acceleration: Param<f64>,
+    /// Frequency, Hz.
+    pub frequency: Param<f64>,
+    /// Phase at t = 0 (the first touch-down), degrees.
+    #[serde(default = "zero")]
+    pub phase: Param<f64>,
+}
+
+fn zero() -> Param<f64> {
+    Param::fixed(0.0)
+}
+
+/// One vertical mode.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModeSpec {
+    /// Modal mass for the shape as scaled, kg.
+    pub mass: Param<f64>,
+    /// Natural frequency, Hz.
+    pub frequency: Param<f64>,
+    /// Damping ratio (fraction of critical, e.g. 0.0084).
+    pub damping: Param<f64>,
+    /// Mode shape φ(x).
+    pub shape: Spanned<ShapeSpec>,
+}
+
+/// A mode shape as written.
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// Safe expression of x (m) with pi, sin, cos, exp, sqrt, ^.
+    Expr(String),
+    /// Σ c_k x^k.
+    Polynomial(Vec<f64>),
+    /// sin(n π x / L).
+    Sine(SineShapeSpec),
+    /// [[x, φ], ...], linear interpolation.
+    Table(Vec<[f64; 2]>),
+    /// A CSV file with columns x, phi (relative to the study file).
+    Csv(String),
+    /// shape(x) up to `about`, −shape(2·about − x) beyond.
+    Mirror(MirrorSpec),
+}
+
+/// `sine: { length, half_waves }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SineShapeSpec {
+    /// Length L, m.
+    pub length: f64,
+    /// Number of half-waves n over L.
+    #[serde(default = "one_u32")]
+    pub half_waves: u32,
+}
+
+fn one_u32() -> u32 {
+    1
+}
+
+/// `mirror: { about, shape }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MirrorSpec {
+    /// Mirror point, m.
+    pub about: f64,
+    /// The shape up to `about`.
+    pub shape: Box<Spanned<ShapeSpec>>,
+}
+
+/// A pedestrian cohort: body, gait and model.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CohortSpec {
+    /// Body mass, kg.
+    pub mass: Param<f64>,
+    /// Body height, m (used by bipedal parameter laws).
+    #[serde(default)]
+    pub height: Option<Param<f64>>,
+    /// Step frequency f_s, Hz.
+    #[serde(default)]
+    pub step_frequency: Option<Param<f64>>,
+    /// Walking speed, m/s.
+    #[serde(default)]
+    pub speed: Option<Param<f64>>,
+    /// Step length d_s, m.
+    #[serde(default)]
+    pub step_length: Option<Param<f64>>,
+    /// Pedestrian model.
+    pub model: Spanned<ModelSpec>,
+    /// Rigid-surface DLFs for MF and SMD: a list per harmonic, or a Table 10 law.
+    #[serde(default)]
+    pub dlf: Option<Spanned<DlfSpec>>,
+    /// Phase θ_i of each listed harmonic, degrees (default 0 for the 1st, 90 for the others).
+    #[serde(default)]
+    pub dlf_phases: Option<Vec<Param<f64>>>,
+    /// Time-varying step frequency (step losing): [[t, f_s], ...] or a CSV with columns t, fs.
+    #[serde(default)]
+    pub pacing: Option<Spanned<PacingSpec>>,
+}
+
+/// DLFs: `[0.27, 0.1]`, a Table 10 law name `young-2001`, or `{ law: ... }` (the law may be
+/// a grid axis: `{ law: { grid: [young-2001, setra-2006] } }`).
+#[derive(Debug)]
+pub enum DlfSpec {
+    /// Explicit amplitudes per harmonic.
+    Values(Vec<Param<f64>>),
+    /// A Table 10 law by name.
+    Law(Param<String>),
+}
+
+impl<'de> Deserialize<'de> for DlfSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{self, MapAccess, SeqAccess, Visitor};
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = DlfSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a list of DLFs per harmonic ([0.27, 0.1]), a law name (young-2001), or { law: ... }")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<DlfSpec, E> {
+                Ok(DlfSpec::Law(Param::fixed(v.to_string())))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<DlfSpec, A::Error> {
+                let mut out = Vec::new();
+                while let Some(p) = seq.next_element::<Param<f64>>()? {
+                    out.push(p);
+                }
+                Ok(DlfSpec::Values(out))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<DlfSpec, A::Error> {
+                match map.next_key::<String>()?.as_deref() {
+                    Some("law") => {
+                        let law = map.next_value::<Param<String>>()?;
+                        if let Some(k) = map.next_key::<String>()? {
+                            return Err(de::Error::unknown_field(&k, &["law"]));
+                        }
+                        Ok(DlfSpec::Law(law))
+                    }
+                    Some(k) => Err(de::Error::unknown_field(k, &["law"])),
+                    None => Err(de::Error::custom("empty dlf map: write { law: NAME }")),
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A pacing-rate history.
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum PacingSpec {
+    /// [[t, f_s], ...] in s and Hz.
+    History(Vec<[f64; 2]>),
+    /// CSV file with columns t, fs (relative to the study file).
+    Csv(String),
+}
+
+/// The pedestrian model of a cohort.
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ModelSpec {
+    /// Moving force (Eqs. 3–6).
+    MovingForce(EmptySpec),
+    /// Spring–mass–damper (Eqs. 9–17).
+    Smd(Box<SmdSpec>),
+    /// Damped bipedal inverted pendulum (BM1/BM2).
+    Bipedal(Box<BipedalSpec>),
+}
+
+/// `{}`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EmptySpec {}
+
+/// SMD body: a named set or explicit values.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SmdSpec {
+    /// Named set of Tables 12–13.
+    #[serde(default)]
+    pub parameters: Option<Param<String>>,
+    /// Body modal mass m_p, kg.
+    #[serde(default)]
+    pub mass: Option<Param<f64>>,
+    /// Body stiffness k_p, N/m.
+    #[serde(default)]
+    pub stiffness: Option<Param<f64>>,
+    /// Body damping c_p, N·s/m.
+    #[serde(default)]
+    pub damping: Option<Param<f64>>,
+    /// ξ_p for gomez-2016 / shahabpoor-2016 (fraction).
+    #[serde(default)]
+    pub damping_ratio: Option<Param<f64>>,
+    /// f_np for gomez-2016 / shahabpoor-2016, Hz.
+    #[serde(default)]
+    pub natural_frequency: Option<Param<f64>>,
+}
+
+/// BM1/BM2 keys exactly as DESIGN.md writes them.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BipedalSpec {
+    /// 1 = BM1, 2 = BM2.
+    pub dof: Param<u32>,
+    /// L_p, m.
+    #[serde(default)]
+    pub rest_length: Option<Param<f64>>,
+    /// k_leg, N/m.
+    #[serde(default)]
+    pub leg_stiffness: Option<Param<f64>>,
+    /// ξ (fraction).
+    #[serde(default)]
+    pub damping_ratio: Option<Param<f64>>,
+    /// θ0, degrees from horizontal.
+    #[serde(default)]
+    pub attack_angle: Option<Param<f64>>,
+    /// ż(0), m/s.
+    #[serde(default)]
+    pub vertical_velocity: Option<Param<f64>>,
+    /// ẋ(0), m/s (BM2).
+    #[serde(default)]
+    pub forward_velocity: Option<Param<f64>>,
+    /// E0: `initial` or joules (BM2).
+    #[serde(default)]
+    pub energy: Option<Param<EnergyValue>>,
+    /// `fixed_step_length` (default) or `fixed_attack_angle`.
+    #[serde(default)]
+    pub foot_placement: Option<Param<String>>,
+    /// `given` (default) or `converge` (walk on rigid ground until the TD state repeats).
+    #[serde(default)]
+    pub initial_conditions: Option<Param<String>>,
+    /// A parameter law instead of values (Tables 14–16).
+    #[serde(default)]
+    pub law: Option<Param<String>>,
+}
+
+/// BM2 target energy E0: `initial` (Eq. 30 at t = 0, the default) or a value in joules.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum EnergyValue {
+    /// E of the initial state.
+    Initial,
+    /// A given E0, J.
+    Joules(f64),
+}
+
+impl<'de> Deserialize<'de> for EnergyValue {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{self, Visitor};
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = EnergyValue;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("`initial` or an energy in joules")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<EnergyValue, E> {
+                if v == "initial" {
+                    Ok(EnergyValue::Initial)
+                } else {
+                    Err(E::invalid_value(de::Unexpected::Str(v), &self))
+                }
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<EnergyValue, E> {
+                Ok(EnergyValue::Joules(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<EnergyValue, E> {
+                Ok(EnergyValue::Joules(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<EnergyValue, E> {
+                Ok(EnergyValue::Joules(v as f64))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+impl ParamValue for EnergyValue {
+    fn from_f64(v: f64) -> Option<Self> {
+        Some(EnergyValue::Joules(v))
+    }
+    fn cell(&self) -> Cell {
+        match self {
+            EnergyValue::Initial => Cell::Str("initial".into()),
+            EnergyValue::Joules(j) => Cell::Num(*j),
+        }
+    }
+}
+
+/// A scenario: one structure and its pedestrians.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioSpec {
+    /// Scenario name (output `scenario` column).
+    pub name: Spanned<String>,
+    /// Structure or surface name.
+    pub structure: Name,
+    /// Pedestrians.
+    pub pedestrians: Vec<PedestrianSpec>,
+    /// Fixed duration, s (required on rigid and prescribed surfaces).
+    #[serde(default)]
+    pub duration: Option<Param<f64>>,
+    /// Time after the last pedestrian leaves, s.
+    #[serde(default)]
+    pub tail: Option<Param<f64>>,
+    /// Gait transient excluded from gait figures, s (default 5).
+    #[serde(default)]
+    pub transient: Option<Param<f64>>,
+    /// Record time series for this scenario (as `--series`).
+    #[serde(default)]
+    pub record: bool,
+}
+
+/// A pedestrian entry of a scenario.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PedestrianSpec {
+    /// Cohort name.
+    pub cohort: Name,
+    /// N identical pedestrians walking in step at one point.
+    #[serde(default = "one_count")]
+    pub count: Param<u32>,
+    /// Entry time, s.
+    #[serde(default = "zero")]
+    pub enter_at: Param<f64>,
+}
+
+fn one_count() -> Param<u32> {
+    Param::fixed(1)
+}
+
+/// `monte_carlo: { samples: N }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MonteCarloSpec {
+    /// Random draws per grid point.
+    pub samples: Spanned<u32>,
+}
+
+impl Default for MonteCarloSpec {
+    fn default() -> Self {
+        MonteCarloSpec {
+            samples: Spanned::new(
+                1,
+                serde_saphyr::Location::UNKNOWN,
+                serde_saphyr::Location::UNKNOWN,
+            ),
+        }
+    }
+}
+
+/// Case rows.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CasesSpec {
+    /// Dotted paths of the parameters set by each row.
+    #[serde(default)]
+    pub columns: Vec<Spanned<String>>,
+    /// Inline rows.
+    #[serde(default)]
+    pub rows: Vec<Spanned<CaseRowSpec>>,
+    /// Or a CSV file: header = dotted paths (plus an optional `label`).
+    #[serde(default)]
+    pub csv: Option<Spanned<String>>,
+}
+
+/// One inline case row.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseRowSpec {
+    /// Row label, e.g. `A.4 slow 1`.
+    #[serde(default)]
+    pub label: Option<String>,
+    /// One value per column.
+    pub values: Vec<CellSpec>,
+}
+
+/// A case cell: number or name.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(untagged)]
+pub enum CellSpec {
+    /// A number.
+    Num(f64),
+    /// A name.
+    Str(String),
+}
+
+/// A published value to compare with.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExpectSpec {
+    /// Scenario name.
+    pub scenario: Name,
+    /// Case row, by index or label.
+    #[serde(default)]
+    pub case: Option<CellSpec>,
+    /// Grid coordinates selecting runs: dotted path → value.
+    #[serde(default)]
+    pub at: BTreeMap<String, CellSpec>,
+    /// Pedestrian index, for gait metrics.
+    #[serde(default)]
+    pub pedestrian: Option<u32>,
+    /// Output column name, e.g. `a_max_midspan` or `dlf1`.
+    pub metric: Name,
+    /// Published value.
+    pub value: f64,
+    /// Relative tolerance (fraction).
+    #[serde(default)]
+    pub rel_tol: Option<f64>,
+    /// Absolute tolerance, in the metric's unit.
+    #[serde(default)]
+    pub abs_tol: Option<f64>,
+    /// Where the value was published.
+    #[serde(default)]
+    pub source: Option<String>,
+}
+
+/// Location helper for spanned values.
+pub fn loc_of<T>(s: &Spanned<T>) -> Loc {
+    Loc::from(s.referenced)
+}
