@@ -1,0 +1,243 @@
+//! Bad input: every class of error exits with code 2 and names the file, line, column and
+//! key path (issue 2, "Study file" requirements).
+
+use std::path::PathBuf;
+use std::process::Command;
+
+/// A small valid study; each test breaks one thing in it.
+const BASE: &str = r#"study: t
+seed: 1
+solver: { dt: 0.001 }
+structures:
+  bridge:
+    length: 40.0
+    modes:
+      - { mass: 20000, frequency: 2.0, damping: 0.01, shape: { sine: { length: 40 } } }
+    points: { mid: 20.0 }
+cohorts:
+  walker:
+    mass: 75
+    step_frequency: 2.0
+    speed: 1.5
+    model: { moving_force: {} }
+    dlf: [0.4]
+scenarios:
+  - name: cross
+    structure: bridge
+    pedestrians: [{ cohort: walker }]
+"#;
+
+struct Outcome {
+    code: i32,
+    stderr: String,
+}
+
+fn validate(text: &str, name: &str) -> Outcome {
+    let dir = std::env::temp_dir().join(format!("stride-cli-errors-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path: PathBuf = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_stride"))
+        .arg("validate")
+        .arg(&path)
+        .output()
+        .unwrap();
+    Outcome {
+        code: out.status.code().unwrap_or(-1),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// Break BASE by replacing `from` with `to`, and check exit code 2, `file:line:col` and key.
+fn assert_error(name: &str, from: &str, to: &str, line: u32, key: &str, says: &str) {
+    assert!(BASE.contains(from), "test setup: `{from}` not in BASE");
+    let o = validate(&BASE.replacen(from, to, 1), name);
+    assert_eq!(o.code, 2, "exit code for {name}: {}", o.stderr);
+    assert!(
+        o.stderr.contains(&format!("{name}:{line}:")),
+        "{name}: no `{name}:{line}:` in\n{}",
+        o.stderr
+    );
+    assert!(
+        o.stderr.contains(&format!("key: {key}")),
+        "{name}: no key `{key}` in\n{}",
+        o.stderr
+    );
+    assert!(
+        o.stderr.contains(says),
+        "{name}: no `{says}` in\n{}",
+        o.stderr
+    );
+}
+
+#[test]
+fn base_study_is_valid() {
+    let o = validate(BASE, "base.yaml");
+    assert_eq!(o.code, 0, "{}", o.stderr);
+}
+
+#[test]
+fn unknown_key() {
+    assert_error(
+        "typo.yaml",
+        "    mass: 75",
+        "    mas: 75",
+        12,
+        "cohorts.walker.mas",
+        "unknown field `mas`",
+    );
+}
+
+#[test]
+fn wrong_type() {
+    assert_error(
+        "type.yaml",
+        "step_frequency: 2.0",
+        "step_frequency: fast",
+        13,
+        "cohorts.walker.step_frequency",
+        "expected f64",
+    );
+}
+
+#[test]
+fn yaml_syntax() {
+    // The parser notices the unclosed `[` on the next line that cannot continue it.
+    let o = validate(&BASE.replacen("dlf: [0.4]", "dlf: [0.4", 1), "syntax.yaml");
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(o.stderr.contains("syntax.yaml:17:10"), "{}", o.stderr);
+    assert!(o.stderr.contains("illegal placement"), "{}", o.stderr);
+}
+
+#[test]
+fn non_positive_mass() {
+    assert_error(
+        "mass.yaml",
+        "    mass: 75",
+        "    mass: -75",
+        12,
+        "cohorts.walker.mass",
+        "mass must be > 0",
+    );
+}
+
+#[test]
+fn damping_out_of_range() {
+    assert_error(
+        "damping.yaml",
+        "damping: 0.01",
+        "damping: 1.5",
+        8,
+        "structures.bridge.modes.0.damping",
+        "[0, 1)",
+    );
+}
+
+#[test]
+fn non_positive_frequency() {
+    assert_error(
+        "freq.yaml",
+        "frequency: 2.0",
+        "frequency: 0",
+        8,
+        "structures.bridge.modes.0.frequency",
+        "frequency must be > 0",
+    );
+}
+
+#[test]
+fn time_step_too_large() {
+    assert_error(
+        "dt.yaml",
+        "dt: 0.001",
+        "dt: 0.02",
+        3,
+        "solver.dt",
+        "too large",
+    );
+}
+
+#[test]
+fn response_point_off_path() {
+    assert_error(
+        "point.yaml",
+        "mid: 20.0",
+        "mid: 50.0",
+        9,
+        "structures.bridge.points.mid",
+        "off the walking path",
+    );
+}
+
+#[test]
+fn unknown_structure() {
+    assert_error(
+        "structure.yaml",
+        "structure: bridge",
+        "structure: brige",
+        19,
+        "scenarios.cross.structure",
+        "no structure named `brige`",
+    );
+}
+
+#[test]
+fn unknown_cohort() {
+    assert_error(
+        "cohort.yaml",
+        "cohort: walker",
+        "cohort: walkr",
+        20,
+        "scenarios.cross.pedestrians.0.cohort",
+        "no cohort named `walkr`",
+    );
+}
+
+#[test]
+fn grid_typo() {
+    assert_error(
+        "grid.yaml",
+        "    mass: 75",
+        "    mass: { gird: [70, 80] }",
+        12,
+        "cohorts.walker.mass",
+        "unknown field `gird`",
+    );
+}
+
+#[test]
+fn bad_mode_shape_expression() {
+    assert_error(
+        "expr.yaml",
+        "shape: { sine: { length: 40 } }",
+        "shape: { expr: \"sin(k*x)\" }",
+        8,
+        "structures.bridge.modes.0.shape",
+        "unknown name `k`",
+    );
+}
+
+#[test]
+fn unknown_case_column() {
+    let text = format!(
+        "{BASE}cases:\n  columns: [cohorts.walker.weight]\n  rows:\n    - {{ label: a, values: [70] }}\n"
+    );
+    let o = validate(&text, "case.yaml");
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(o.stderr.contains("case.yaml:22:"), "{}", o.stderr);
+    assert!(
+        o.stderr.contains("key: cohorts.walker.weight"),
+        "{}",
+        o.stderr
+    );
+}
+
+#[test]
+fn missing_file() {
+    let out = Command::new(env!("CARGO_BIN_EXE_stride"))
+        .args(["validate", "no/such/study.yaml"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no/such/study.yaml"));
+}
