@@ -15,13 +15,7 @@ use std::process::ExitCode;
 /// open results/<study>/runs/ in your dataframe tool. `stride check` compares a study's
 /// results with the published values in its `expect:` list.
 #[derive(Parser, Debug)]
-#[command(
-    name = "stride",
-    version,
-    about,
-    long_about,
-    arg_required_else_help = true
-)]
+#[command(name = "stride", version, about, long_about, arg_required_else_help = true)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -60,6 +54,11 @@ enum Command {
         #[arg(long, default_value_t = 50)]
         limit: u64,
     },
+    /// Print the JSON Schema of study files (also in schemas/study.schema.json).
+    ///
+    /// Editors with yaml-language-server validate and complete a study that starts with
+    /// `# yaml-language-server: $schema=../schemas/study.schema.json`.
+    Schema,
     /// Run studies and compare with their `expect:` values; exit 1 on any miss.
     Check {
         /// Study files (default: every studies/*.yaml).
@@ -85,11 +84,11 @@ fn main() -> ExitCode {
         } => stride::run::cli_run(&study, &out, threads, series),
         Command::Validate { study } => stride::run::cli_validate(&study),
         Command::Expand { study, limit } => stride::run::cli_expand(&study, limit),
-        Command::Check {
-            studies,
-            out,
-            threads,
-        } => stride::run::cli_check(&studies, &out, threads),
+        Command::Schema => {
+            print!("{}", stride::study::json_schema());
+            Ok(0)
+        }
+        Command::Check { studies, out, threads } => stride::run::cli_check(&studies, &out, threads),
     };
     match result {
         Ok(code) => ExitCode::from(code),

@@ -55,8 +55,7 @@ pub fn write_parquet(path: &Path, table: &Table, prov: &Provenance) -> io::Resul
         .set_created_by(format!("stride {}", prov.version))
         .build();
     let batch = table.to_batch();
-    let mut w =
-        ArrowWriter::try_new(file, batch.schema(), Some(props)).map_err(io::Error::other)?;
+    let mut w = ArrowWriter::try_new(file, batch.schema(), Some(props)).map_err(io::Error::other)?;
     w.write(&batch).map_err(io::Error::other)?;
     w.close().map_err(io::Error::other)?;
     fs::rename(&tmp, path)

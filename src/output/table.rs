@@ -2,9 +2,7 @@
 //! in first-seen order, and missing cells are null. Converted to an Arrow record batch for
 //! Parquet.
 
-use arrow::array::{
-    ArrayRef, BooleanBuilder, Float64Builder, StringBuilder, UInt32Builder, UInt64Builder,
-};
+use arrow::array::{ArrayRef, BooleanBuilder, Float64Builder, StringBuilder, UInt32Builder, UInt64Builder};
 use arrow::datatypes::{DataType, Field, Schema};
 use arrow::record_batch::RecordBatch;
 use std::collections::HashMap;
@@ -148,9 +146,6 @@ fn build_array(cells: &[Option<Value>], t: &DataType) -> ArrayRef {
         DataType::UInt32 => fill!(UInt32Builder::with_capacity(cells.len()), U32),
         DataType::UInt64 => fill!(UInt64Builder::with_capacity(cells.len()), U64),
         DataType::Boolean => fill!(BooleanBuilder::with_capacity(cells.len()), Bool),
-        _ => fill!(
-            StringBuilder::with_capacity(cells.len(), cells.len() * 8),
-            Str
-        ),
+        _ => fill!(StringBuilder::with_capacity(cells.len(), cells.len() * 8), Str),
     }
 }

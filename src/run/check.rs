@@ -34,9 +34,7 @@ pub struct CheckRow {
 fn matches_cell(v: Option<&Value>, c: &CellSpec) -> bool {
     match (v, c) {
         (Some(Value::Str(s)), CellSpec::Str(t)) => s == t,
-        (Some(v), CellSpec::Num(x)) => v
-            .as_f64()
-            .is_some_and(|a| (a - x).abs() <= 1e-9 * x.abs().max(1.0)),
+        (Some(v), CellSpec::Num(x)) => v.as_f64().is_some_and(|a| (a - x).abs() <= 1e-9 * x.abs().max(1.0)),
         _ => false,
     }
 }
@@ -47,9 +45,7 @@ fn cell(t: &Table, col: &str, row: usize) -> Option<Value> {
 
 fn selected_runs(e: &ExpectSpec, runs: &Table) -> Vec<usize> {
     (0..runs.len())
-        .filter(
-            |&r| matches!(cell(runs, "scenario", r), Some(Value::Str(s)) if s == e.scenario.value),
-        )
+        .filter(|&r| matches!(cell(runs, "scenario", r), Some(Value::Str(s)) if s == e.scenario.value))
         .filter(|&r| matches!(cell(runs, "status", r), Some(Value::Str(s)) if s == "ok"))
         .filter(|&r| match &e.case {
             None => true,
@@ -74,7 +70,10 @@ pub fn compare(study: &Study, report: &RunReport) -> Vec<CheckRow> {
         .map(|e| {
             let rows = selected_runs(e, runs);
             let values: Vec<f64> = match e.pedestrian {
-                None => rows.iter().filter_map(|&r| cell(runs, &e.metric.value, r).and_then(|v| v.as_f64())).collect(),
+                None => rows
+                    .iter()
+                    .filter_map(|&r| cell(runs, &e.metric.value, r).and_then(|v| v.as_f64()))
+                    .collect(),
                 Some(p) => {
                     let ids: HashSet<String> = rows
                         .iter()
@@ -97,7 +96,10 @@ pub fn compare(study: &Study, report: &RunReport) -> Vec<CheckRow> {
             if let Some(c) = &e.case {
                 sel.push(format!("case {}", cell_text(c)));
             }
-            sel.extend(e.at.iter().map(|(k, v)| format!("{}={}", k.rsplit('.').next().unwrap_or(k), cell_text(v))));
+            sel.extend(
+                e.at.iter()
+                    .map(|(k, v)| format!("{}={}", k.rsplit('.').next().unwrap_or(k), cell_text(v))),
+            );
             if let Some(p) = e.pedestrian {
                 sel.push(format!("ped {p}"));
             }
@@ -133,10 +135,7 @@ pub fn render(study: &Study, rows: &[CheckRow]) -> String {
         let (got, diff) = match r.got {
             Some(g) => (
                 format!("{g:.4}"),
-                format!(
-                    "{:+.1}%",
-                    100.0 * (g - r.expected) / r.expected.abs().max(1e-12)
-                ),
+                format!("{:+.1}%", 100.0 * (g - r.expected) / r.expected.abs().max(1e-12)),
             ),
             None => ("-".into(), "no runs".into()),
         };
@@ -154,10 +153,6 @@ pub fn render(study: &Study, rows: &[CheckRow]) -> String {
         );
     }
     let missed = rows.iter().filter(|r| !r.pass).count();
-    out += &format!(
-        "  {} of {} expectation(s) met\n",
-        rows.len() - missed,
-        rows.len()
-    );
+    out += &format!("  {} of {} expectation(s) met\n", rows.len() - missed, rows.len());
     out
 }

@@ -85,11 +85,7 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
     let prov = provenance(study);
     let io = |e: std::io::Error| format!("cannot write outputs in {}: {e}", dir.display());
     let mut files = Vec::new();
-    for (name, table) in [
-        ("runs", &runs_table),
-        ("pedestrians", &peds),
-        ("series", &series),
-    ] {
+    for (name, table) in [("runs", &runs_table), ("pedestrians", &peds), ("series", &series)] {
         if name == "series" && table.is_empty() {
             continue;
         }
@@ -145,11 +141,7 @@ pub fn cli_validate(path: &Path) -> Result<u8, String> {
         study.run_count()
     );
     for p in &study.plans {
-        let axes: Vec<String> = p
-            .axes
-            .iter()
-            .map(|&a| study.slots[a].path.clone())
-            .collect();
+        let axes: Vec<String> = p.axes.iter().map(|&a| study.slots[a].path.clone()).collect();
         println!(
             "  scenario {:<24} {:>8} run(s){}{}",
             p.name,
@@ -160,10 +152,7 @@ pub fn cli_validate(path: &Path) -> Result<u8, String> {
                 format!("  grid: {}", axes.join(", "))
             },
             if p.uses_cases {
-                format!(
-                    "  cases: {}",
-                    study.cases.as_ref().map_or(0, |c| c.labels.len())
-                )
+                format!("  cases: {}", study.cases.as_ref().map_or(0, |c| c.labels.len()))
             } else {
                 String::new()
             }
@@ -185,10 +174,7 @@ pub fn cli_expand(path: &Path, limit: u64) -> Result<u8, String> {
             .map(|(s, c)| format!("{}={}", study.slots[s].path, c))
             .collect();
         let case = plan.case.map_or(String::new(), |c| {
-            study
-                .cases
-                .as_ref()
-                .map_or(c.to_string(), |cs| cs.labels[c].clone())
+            study.cases.as_ref().map_or(c.to_string(), |cs| cs.labels[c].clone())
         });
         println!(
             "{}\t{}\t{}\t{}\t{}",
@@ -206,12 +192,7 @@ pub fn cli_expand(path: &Path, limit: u64) -> Result<u8, String> {
 }
 
 /// `stride run`.
-pub fn cli_run(
-    path: &Path,
-    out: &Path,
-    threads: Option<usize>,
-    series: bool,
-) -> Result<u8, String> {
+pub fn cli_run(path: &Path, out: &Path, threads: Option<usize>, series: bool) -> Result<u8, String> {
     let study = load(path)?;
     let report = run_study(
         &study,

@@ -21,10 +21,7 @@ pub struct RunResult {
 fn identity(study: &Study, plan: &RunPlan) -> Row {
     let mut row: Row = vec![
         ("run_id".into(), Value::Str(plan.id_hex())),
-        (
-            "scenario".into(),
-            Value::Str(study.plans[plan.scenario].name.clone()),
-        ),
+        ("scenario".into(), Value::Str(study.plans[plan.scenario].name.clone())),
         ("sample".into(), Value::U32(plan.sample)),
         ("seed".into(), Value::U64(study.spec.seed)),
     ];

@@ -227,11 +227,7 @@ fn check_references(study: &Study) -> Result<(), StudyError> {
                 )
                 .help(format!(
                     "defined structures: {}",
-                    spec.structures
-                        .keys()
-                        .cloned()
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    spec.structures.keys().cloned().collect::<Vec<_>>().join(", ")
                 )));
         };
         if s.pedestrians.is_empty() {
@@ -246,11 +242,7 @@ fn check_references(study: &Study) -> Result<(), StudyError> {
             let key = format!("scenarios.{}.pedestrians.{i}.cohort", s.name.value);
             let Some(c) = spec.cohorts.get(&p.cohort.value) else {
                 return Err(study
-                    .error(
-                        loc_of(&p.cohort),
-                        &key,
-                        format!("no cohort named `{}`", p.cohort.value),
-                    )
+                    .error(loc_of(&p.cohort), &key, format!("no cohort named `{}`", p.cohort.value))
                     .help(format!(
                         "defined cohorts: {}",
                         spec.cohorts.keys().cloned().collect::<Vec<_>>().join(", ")
@@ -272,7 +264,11 @@ fn check_references(study: &Study) -> Result<(), StudyError> {
         if structure.surface.is_some() {
             if bipedal == 0 {
                 return Err(study
-                    .error(loc_of(&s.structure), &format!("scenarios.{}.structure", s.name.value), "moving-force and SMD pedestrians need a modal structure (with `modes`), not a surface")
+                    .error(
+                        loc_of(&s.structure),
+                        &format!("scenarios.{}.structure", s.name.value),
+                        "moving-force and SMD pedestrians need a modal structure (with `modes`), not a surface",
+                    )
                     .help("use a bipedal model on rigid or prescribed surfaces"));
             }
             if s.duration.is_none() {
@@ -295,23 +291,21 @@ fn check_references(study: &Study) -> Result<(), StudyError> {
                     "bipedal models make their own forces: remove `dlf`",
                 ));
             }
-            (None, false) => return Err(study
-                .error(
-                    loc_of(&c.model),
-                    &format!("{key}.dlf"),
-                    "moving-force and SMD cohorts need `dlf` (list per harmonic, or a law name)",
-                )
-                .help("e.g. `dlf: [0.27]` or `dlf: young-2001`")),
+            (None, false) => {
+                return Err(study
+                    .error(
+                        loc_of(&c.model),
+                        &format!("{key}.dlf"),
+                        "moving-force and SMD cohorts need `dlf` (list per harmonic, or a law name)",
+                    )
+                    .help("e.g. `dlf: [0.27]` or `dlf: young-2001`"));
+            }
             _ => {}
         }
-        let gait = [
-            c.step_frequency.is_some(),
-            c.speed.is_some(),
-            c.step_length.is_some(),
-        ]
-        .iter()
-        .filter(|b| **b)
-        .count();
+        let gait = [c.step_frequency.is_some(), c.speed.is_some(), c.step_length.is_some()]
+            .iter()
+            .filter(|b| **b)
+            .count();
         if gait != 2 {
             return Err(study
                 .error(
@@ -382,10 +376,7 @@ fn check_structure(study: &Study, name: &str, s: &StructureSpec) -> Result<(), S
                 return Err(study.error(
                     x.loc,
                     &format!("{key}.points.{pname}"),
-                    format!(
-                        "response point at {xv} m is off the walking path [0, {}] m",
-                        lengths[0]
-                    ),
+                    format!("response point at {xv} m is off the walking path [0, {}] m", lengths[0]),
                 ));
             }
         }
@@ -396,7 +387,11 @@ fn check_structure(study: &Study, name: &str, s: &StructureSpec) -> Result<(), S
             for &dt in &dts {
                 if dt * f > 0.02 {
                     return Err(study
-                        .error(study.spec.solver.dt.loc, "solver.dt", format!("dt = {dt} s is too large for mode {i} of `{name}` at {f} Hz (need dt·f ≤ 0.02)"))
+                        .error(
+                            study.spec.solver.dt.loc,
+                            "solver.dt",
+                            format!("dt = {dt} s is too large for mode {i} of `{name}` at {f} Hz (need dt·f ≤ 0.02)"),
+                        )
                         .help(format!("use dt ≤ {:.1e} s", 0.02 / f)));
                 }
             }
@@ -428,17 +423,12 @@ pub fn mode_shape(spec: &ShapeSpec, dir: &Path) -> Result<ModeShape, String> {
                 half_waves: s.half_waves,
             }
         }
-        ShapeSpec::Table(points) => {
-            ModeShape::Table(table_points(points.iter().map(|p| (p[0], p[1])).collect())?)
-        }
+        ShapeSpec::Table(points) => ModeShape::Table(table_points(points.iter().map(|p| (p[0], p[1])).collect())?),
         ShapeSpec::Csv(name) => {
             let file = dir.join(name);
             let mut rdr = csv::Reader::from_path(&file)
                 .map_err(|e| format!("cannot read mode shape CSV {}: {e}", file.display()))?;
-            let header = rdr
-                .headers()
-                .map_err(|e| format!("{}: {e}", file.display()))?
-                .clone();
+            let header = rdr.headers().map_err(|e| format!("{}: {e}", file.display()))?.clone();
             let col = |n: &str| header.iter().position(|h| h.trim() == n);
             let (Some(xi), Some(pi)) = (col("x"), col("phi")) else {
                 return Err(format!(
@@ -453,14 +443,7 @@ pub fn mode_shape(spec: &ShapeSpec, dir: &Path) -> Result<ModeShape, String> {
                 let num = |j: usize| {
                     rec.get(j)
                         .and_then(|v| v.trim().parse::<f64>().ok())
-                        .ok_or_else(|| {
-                            format!(
-                                "{}:{}: not a number in column {}",
-                                file.display(),
-                                i + 2,
-                                j + 1
-                            )
-                        })
+                        .ok_or_else(|| format!("{}:{}: not a number in column {}", file.display(), i + 2, j + 1))
                 };
                 pts.push((num(xi)?, num(pi)?));
             }
@@ -507,9 +490,7 @@ pub fn sample_shapes(
         let mut shapes = Vec::new();
         for (i, m) in s.modes.iter().enumerate() {
             let key = format!("structures.{name}.modes.{i}.shape");
-            let err = |msg: String| {
-                StudyError::new(study_path, loc_of(&m.shape), key.as_str(), msg).with_source(text)
-            };
+            let err = |msg: String| StudyError::new(study_path, loc_of(&m.shape), key.as_str(), msg).with_source(text);
             let shape = mode_shape(&m.shape.value, dir).map_err(err)?;
             let table = shape.tabulate(length, SHAPE_DX_M);
             if table.has_non_finite() {
@@ -521,11 +502,7 @@ pub fn sample_shapes(
                 return Err(err("the shape is zero everywhere on the path".into()));
             }
             let fixed = s.length.as_ref().and_then(|l| l.as_fixed()).is_some();
-            shapes.push(if fixed {
-                ModeShape::Sampled(table)
-            } else {
-                shape
-            });
+            shapes.push(if fixed { ModeShape::Sampled(table) } else { shape });
         }
         out.insert(name.clone(), shapes);
     }

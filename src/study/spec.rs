@@ -3,6 +3,7 @@
 
 use super::located::Loc;
 use super::param::{Cell, Param, ParamValue};
+use schemars::JsonSchema;
 use serde::Deserialize;
 use serde_saphyr::Spanned;
 use std::collections::BTreeMap;
@@ -20,10 +21,11 @@ impl ParamValue for String {
 }
 
 /// The whole study file.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct StudySpec {
     /// Study name; output goes to `<out>/<study>/`.
+    #[schemars(with = "String")]
     pub study: Spanned<String>,
     /// Free text.
     #[serde(default)]
@@ -52,7 +54,7 @@ pub struct StudySpec {
 }
 
 /// Integrator settings (`solver:`).
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SolverSpec {
     /// Time step, s.
@@ -81,7 +83,7 @@ impl Default for SolverSpec {
 }
 
 /// A structure (modal) or a surface (rigid, prescribed motion).
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct StructureSpec {
     /// Walking path on the structure, m.
@@ -98,11 +100,12 @@ pub struct StructureSpec {
     pub uk_na: Option<UkNaSpec>,
     /// A surface instead of modes: `rigid` or `{ sine: {...} }`.
     #[serde(default)]
+    #[schemars(with = "Option<SurfaceSpec>")]
     pub surface: Option<Spanned<SurfaceSpec>>,
 }
 
 /// Eq. 2 factors (Tables 7–9): a_limit = 1.0 k1 k2 k3 k4, within 0.5–2.0 m/s².
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct UkNaSpec {
     /// Site usage factor k1 (Table 7).
@@ -121,7 +124,7 @@ fn one() -> Param<f64> {
 }
 
 /// A surface with no modes.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum SurfaceSpec {
     /// Motionless ground.
@@ -131,7 +134,7 @@ pub enum SurfaceSpec {
 }
 
 /// Prescribed sinusoidal surface motion.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SineSpec {
     /// Acceleration amplitude, m/s².
@@ -148,7 +151,7 @@ fn zero() -> Param<f64> {
 }
 
 /// One vertical mode.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ModeSpec {
     /// Modal mass for the shape as scaled, kg.
@@ -158,11 +161,12 @@ pub struct ModeSpec {
     /// Damping ratio (fraction of critical, e.g. 0.0084).
     pub damping: Param<f64>,
     /// Mode shape φ(x).
+    #[schemars(with = "ShapeSpec")]
     pub shape: Spanned<ShapeSpec>,
 }
 
 /// A mode shape as written.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ShapeSpec {
     /// Safe expression of x (m) with pi, sin, cos, exp, sqrt, ^.
@@ -180,7 +184,7 @@ pub enum ShapeSpec {
 }
 
 /// `sine: { length, half_waves }`.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SineShapeSpec {
     /// Length L, m.
@@ -195,17 +199,18 @@ fn one_u32() -> u32 {
 }
 
 /// `mirror: { about, shape }`.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MirrorSpec {
     /// Mirror point, m.
     pub about: f64,
     /// The shape up to `about`.
+    #[schemars(with = "ShapeSpec")]
     pub shape: Box<Spanned<ShapeSpec>>,
 }
 
 /// A pedestrian cohort: body, gait and model.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CohortSpec {
     /// Body mass, kg.
@@ -223,15 +228,18 @@ pub struct CohortSpec {
     #[serde(default)]
     pub step_length: Option<Param<f64>>,
     /// Pedestrian model.
+    #[schemars(with = "ModelSpec")]
     pub model: Spanned<ModelSpec>,
     /// Rigid-surface DLFs for MF and SMD: a list per harmonic, or a Table 10 law.
     #[serde(default)]
+    #[schemars(with = "Option<DlfSpec>")]
     pub dlf: Option<Spanned<DlfSpec>>,
     /// Phase θ_i of each listed harmonic, degrees (default 0 for the 1st, 90 for the others).
     #[serde(default)]
     pub dlf_phases: Option<Vec<Param<f64>>>,
     /// Time-varying step frequency (step losing): [[t, f_s], ...] or a CSV with columns t, fs.
     #[serde(default)]
+    #[schemars(with = "Option<PacingSpec>")]
     pub pacing: Option<Spanned<PacingSpec>>,
 }
 
@@ -243,6 +251,20 @@ pub enum DlfSpec {
     Values(Vec<Param<f64>>),
     /// A Table 10 law by name.
     Law(Param<String>),
+}
+
+impl JsonSchema for DlfSpec {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Dlf".into()
+    }
+    fn json_schema(g: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        let values = g.subschema_for::<Vec<Param<f64>>>();
+        let law = g.subschema_for::<Param<String>>();
+        schemars::json_schema!({
+            "description": "DLF amplitude per harmonic ([0.27, 0.1]), a Table 10 law name (young-2001), or { law: NAME-or-grid }",
+            "anyOf": [values, { "type": "string" }, { "type": "object", "properties": { "law": law }, "required": ["law"], "additionalProperties": false }]
+        })
+    }
 }
 
 impl<'de> Deserialize<'de> for DlfSpec {
@@ -283,7 +305,7 @@ impl<'de> Deserialize<'de> for DlfSpec {
 }
 
 /// A pacing-rate history.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum PacingSpec {
     /// [[t, f_s], ...] in s and Hz.
@@ -293,7 +315,7 @@ pub enum PacingSpec {
 }
 
 /// The pedestrian model of a cohort.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ModelSpec {
     /// Moving force (Eqs. 3–6).
@@ -305,12 +327,12 @@ pub enum ModelSpec {
 }
 
 /// `{}`.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct EmptySpec {}
 
 /// SMD body: a named set or explicit values.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SmdSpec {
     /// Named set of Tables 12–13.
@@ -334,7 +356,7 @@ pub struct SmdSpec {
 }
 
 /// BM1/BM2 keys exactly as DESIGN.md writes them.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BipedalSpec {
     /// 1 = BM1, 2 = BM2.
@@ -380,6 +402,15 @@ pub enum EnergyValue {
     Joules(f64),
 }
 
+impl JsonSchema for EnergyValue {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Energy".into()
+    }
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        schemars::json_schema!({ "description": "`initial` or joules", "anyOf": [{ "const": "initial" }, { "type": "number" }] })
+    }
+}
+
 impl<'de> Deserialize<'de> for EnergyValue {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         use serde::de::{self, Visitor};
@@ -423,12 +454,14 @@ impl ParamValue for EnergyValue {
 }
 
 /// A scenario: one structure and its pedestrians.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioSpec {
     /// Scenario name (output `scenario` column).
+    #[schemars(with = "String")]
     pub name: Spanned<String>,
     /// Structure or surface name.
+    #[schemars(with = "String")]
     pub structure: Name,
     /// Pedestrians.
     pub pedestrians: Vec<PedestrianSpec>,
@@ -447,10 +480,11 @@ pub struct ScenarioSpec {
 }
 
 /// A pedestrian entry of a scenario.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PedestrianSpec {
     /// Cohort name.
+    #[schemars(with = "String")]
     pub cohort: Name,
     /// N identical pedestrians walking in step at one point.
     #[serde(default = "one_count")]
@@ -465,42 +499,42 @@ fn one_count() -> Param<u32> {
 }
 
 /// `monte_carlo: { samples: N }`.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MonteCarloSpec {
     /// Random draws per grid point.
+    #[schemars(with = "u32")]
     pub samples: Spanned<u32>,
 }
 
 impl Default for MonteCarloSpec {
     fn default() -> Self {
         MonteCarloSpec {
-            samples: Spanned::new(
-                1,
-                serde_saphyr::Location::UNKNOWN,
-                serde_saphyr::Location::UNKNOWN,
-            ),
+            samples: Spanned::new(1, serde_saphyr::Location::UNKNOWN, serde_saphyr::Location::UNKNOWN),
         }
     }
 }
 
 /// Case rows.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CasesSpec {
     /// Dotted paths of the parameters set by each row.
     #[serde(default)]
+    #[schemars(with = "Vec<String>")]
     pub columns: Vec<Spanned<String>>,
     /// Inline rows.
     #[serde(default)]
+    #[schemars(with = "Vec<CaseRowSpec>")]
     pub rows: Vec<Spanned<CaseRowSpec>>,
     /// Or a CSV file: header = dotted paths (plus an optional `label`).
     #[serde(default)]
+    #[schemars(with = "Option<String>")]
     pub csv: Option<Spanned<String>>,
 }
 
 /// One inline case row.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CaseRowSpec {
     /// Row label, e.g. `A.4 slow 1`.
@@ -511,7 +545,7 @@ pub struct CaseRowSpec {
 }
 
 /// A case cell: number or name.
-#[derive(Debug, Deserialize, Clone)]
+#[derive(Debug, Deserialize, Clone, JsonSchema)]
 #[serde(untagged)]
 pub enum CellSpec {
     /// A number.
@@ -521,10 +555,11 @@ pub enum CellSpec {
 }
 
 /// A published value to compare with.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ExpectSpec {
     /// Scenario name.
+    #[schemars(with = "String")]
     pub scenario: Name,
     /// Case row, by index or label.
     #[serde(default)]
@@ -536,6 +571,7 @@ pub struct ExpectSpec {
     #[serde(default)]
     pub pedestrian: Option<u32>,
     /// Output column name, e.g. `a_max_midspan` or `dlf1`.
+    #[schemars(with = "String")]
     pub metric: Name,
     /// Published value.
     pub value: f64,

@@ -58,17 +58,16 @@ impl<T: ParamValue> Slot for Param<T> {
         }
     }
     fn cells(&self) -> Vec<Cell> {
-        self.listed_values()
-            .into_iter()
-            .map(ParamValue::cell)
-            .collect()
+        self.listed_values().into_iter().map(ParamValue::cell).collect()
     }
     fn set_slot(&mut self, slot: usize) {
         self.slot = slot;
     }
     fn set_case(&mut self, cells: &[CellSpec]) -> Result<(), String> {
         if !matches!(self.kind, Kind::Fixed(_)) {
-            return Err("this parameter already varies (grid or random): a case column must replace a single value".into());
+            return Err(
+                "this parameter already varies (grid or random): a case column must replace a single value".into(),
+            );
         }
         let values = cells
             .iter()
