@@ -1,1 +1,0 @@
-//! Linear pedestrians: moving force and SMD (under construction).
