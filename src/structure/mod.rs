@@ -63,7 +63,10 @@ pub struct Structure {
 impl Structure {
     /// Every mode shape sampled at [`SHAPE_DX_M`], in mode order.
     pub fn shape_tables(&self) -> Vec<ShapeTable> {
-        self.modes.iter().map(|m| m.shape.tabulate(self.length_m, SHAPE_DX_M)).collect()
+        self.modes
+            .iter()
+            .map(|m| m.shape.tabulate(self.length_m, SHAPE_DX_M))
+            .collect()
     }
 }
 
@@ -132,7 +135,11 @@ mod tests {
     /// Table 21: the displacement amplitudes equal a / (2π f)².
     #[test]
     fn sine_motion_amplitude() {
-        let m = SineMotion { acceleration_mps2: 1.5, frequency_hz: 1.6, phase_deg: 270.0 };
+        let m = SineMotion {
+            acceleration_mps2: 1.5,
+            frequency_hz: 1.6,
+            phase_deg: 270.0,
+        };
         assert!((m.amplitude_m() - 1.5 / (2.0 * PI * 1.6_f64).powi(2)).abs() < 1e-15);
         assert!((m.displacement(0.0) + m.amplitude_m()).abs() < 1e-15);
         assert!((m.acceleration(0.0) - 1.5).abs() < 1e-12);
@@ -144,7 +151,10 @@ mod tests {
             mass_kg: 2547.0,
             frequency_hz: 1.59,
             damping_ratio: 0.0084,
-            shape: ModeShape::Sine { length_m: 63.0, half_waves: 1 },
+            shape: ModeShape::Sine {
+                length_m: 63.0,
+                half_waves: 1,
+            },
         };
         let w = 2.0 * PI * 1.59;
         assert!((m.stiffness_n_per_m() - 2547.0 * w * w).abs() < 1e-6);

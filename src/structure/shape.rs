@@ -25,7 +25,8 @@ impl fmt::Debug for ShapeExpr {
 impl ShapeExpr {
     /// Parse `source`; the only names allowed are `x` (m) and `pi`.
     pub fn parse(source: &str) -> Result<Self, String> {
-        let flat = exmex::parse::<f64>(source).map_err(|e| format!("cannot parse expression: {e}"))?;
+        let flat =
+            exmex::parse::<f64>(source).map_err(|e| format!("cannot parse expression: {e}"))?;
         let mut slots = Vec::new();
         for name in flat.var_names() {
             match name.as_str() {
@@ -38,7 +39,11 @@ impl ShapeExpr {
                 }
             }
         }
-        let shape = Self { source: source.to_string(), flat, slots };
+        let shape = Self {
+            source: source.to_string(),
+            flat,
+            slots,
+        };
         shape.eval(0.0)?;
         Ok(shape)
     }
@@ -54,12 +59,15 @@ impl ShapeExpr {
             .iter()
             .map(|&is_x| if is_x { x } else { std::f64::consts::PI })
             .collect();
-        self.flat.eval(&vars).map_err(|e| format!("cannot evaluate expression at x = {x}: {e}"))
+        self.flat
+            .eval(&vars)
+            .map_err(|e| format!("cannot evaluate expression at x = {x}: {e}"))
     }
 }
 
 /// A vertical mode shape as the user declared it.
 #[derive(Clone, Debug)]
+#[allow(clippy::large_enum_variant)] // built once per study, never stored in bulk
 pub enum ModeShape {
     /// Safe expression of x.
     Expr(ShapeExpr),
@@ -81,9 +89,10 @@ impl ModeShape {
         match self {
             ModeShape::Expr(e) => e.eval(x_m).unwrap_or(f64::NAN),
             ModeShape::Polynomial(c) => c.iter().rev().fold(0.0, |acc, &ck| acc * x_m + ck),
-            ModeShape::Sine { length_m, half_waves } => {
-                (f64::from(*half_waves) * std::f64::consts::PI * x_m / length_m).sin()
-            }
+            ModeShape::Sine {
+                length_m,
+                half_waves,
+            } => (f64::from(*half_waves) * std::f64::consts::PI * x_m / length_m).sin(),
             ModeShape::Table(points) => interpolate(points, x_m),
             ModeShape::Mirror { about_m, shape } => {
                 if x_m <= *about_m {
@@ -100,7 +109,11 @@ impl ModeShape {
         let n = (length_m / dx_m).ceil().max(1.0) as usize;
         let dx = length_m / n as f64;
         let values = (0..=n).map(|i| self.value(i as f64 * dx)).collect();
-        ShapeTable { dx_m: dx, inv_dx: 1.0 / dx, values }
+        ShapeTable {
+            dx_m: dx,
+            inv_dx: 1.0 / dx,
+            values,
+        }
     }
 }
 
@@ -142,7 +155,11 @@ impl ShapeTable {
         let s = x_m * self.inv_dx;
         let i = s as usize;
         if i + 1 >= self.values.len() {
-            return if i + 1 == self.values.len() && s <= i as f64 { self.values[i] } else { 0.0 };
+            return if i + 1 == self.values.len() && s <= i as f64 {
+                self.values[i]
+            } else {
+                0.0
+            };
         }
         let f = s - i as f64;
         self.values[i] + f * (self.values[i + 1] - self.values[i])
@@ -173,7 +190,11 @@ mod tests {
     fn aberfeldy_eq44_minimum() {
         let e = ShapeExpr::parse("0.11867 - 1845.64/(4*pi*(x-31.881)^2 + 513.413*pi)").unwrap();
         let s = ModeShape::Expr(e);
-        assert!((s.value(31.881) + 1.026).abs() < 1e-3, "{}", s.value(31.881));
+        assert!(
+            (s.value(31.881) + 1.026).abs() < 1e-3,
+            "{}",
+            s.value(31.881)
+        );
     }
 
     #[test]
@@ -186,7 +207,10 @@ mod tests {
     fn mirror_is_antisymmetric() {
         let s = ModeShape::Mirror {
             about_m: 34.0,
-            shape: Box::new(ModeShape::Sine { length_m: 68.0, half_waves: 2 }),
+            shape: Box::new(ModeShape::Sine {
+                length_m: 68.0,
+                half_waves: 2,
+            }),
         };
         for x in [3.0, 10.0, 20.0, 33.0] {
             assert!((s.value(x) + s.value(68.0 - x)).abs() < 1e-12);
@@ -203,7 +227,10 @@ mod tests {
 
     #[test]
     fn tabulated_matches_closed_form() {
-        let s = ModeShape::Sine { length_m: 63.0, half_waves: 1 };
+        let s = ModeShape::Sine {
+            length_m: 63.0,
+            half_waves: 1,
+        };
         let t = s.tabulate(63.0, 0.01);
         for x in [0.0, 1.234, 31.5, 62.99, 63.0] {
             assert!((t.value(x) - s.value(x)).abs() < 1e-5, "x = {x}");

@@ -1,1 +1,0 @@
-//! Bipedal pedestrians BM1/BM2 (under construction).

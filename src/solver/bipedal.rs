@@ -1,1 +1,0 @@
-//! Bipedal gait integrator (under construction).

@@ -1,0 +1,64 @@
+//! Initial conditions from post-convergence step cycles (Section 4.2.1.1): walk on rigid
+//! ground until the touch-down state repeats, and start the real run from it.
+
+use super::system::Run;
+use super::{BipedalPedestrian, GaitError, GaitSettings, InitialConditions, StartState};
+use crate::pedestrian::bipedal::BipedalParams;
+use crate::structure::Surface;
+
+/// Walk `params` on rigid ground from its given initial conditions until two successive
+/// touch-downs agree within `settings.convergence`; return that touch-down state (θ0, ż0, ẋ0,
+/// step length) and the E0 in force, to start a run from a settled gait.
+pub fn converge_start(
+    params: &BipedalParams,
+    settings: &GaitSettings,
+) -> Result<StartState, GaitError> {
+    params.validate().map_err(GaitError::Invalid)?;
+    let ped = BipedalPedestrian {
+        params: *params,
+        x0_m: 0.0,
+        entry_time_s: 0.0,
+        initial: InitialConditions::Given,
+    };
+    let rigid = GaitSettings {
+        duration_s: None,
+        ..*settings
+    };
+    let mut run = Run::new(
+        &Surface::Rigid,
+        &[ped],
+        &[StartState::given(params)],
+        &rigid,
+        false,
+    );
+    let c = settings.convergence;
+    for count in 2..=c.max_steps + 1 {
+        if !run.run_until_steps(count) {
+            let (_, status, _) = run.first_walker();
+            return Err(GaitError::Invalid(format!(
+                "the rigid-ground walk stopped ({status:?}) after {} steps",
+                count - 2
+            )));
+        }
+        let (steps, _, start) = run.first_walker();
+        let (a, b) = (&steps[count - 2], &steps[count - 1]);
+        if (a.attack_angle_deg - b.attack_angle_deg).abs() <= c.angle_tol_deg
+            && (a.td_vertical_velocity_mps - b.td_vertical_velocity_mps).abs() <= c.velocity_tol_mps
+            && (a.td_forward_velocity_mps - b.td_forward_velocity_mps).abs() <= c.velocity_tol_mps
+            && (a.step_length_m - b.step_length_m).abs() <= c.length_tol_m
+        {
+            return Ok(StartState {
+                attack_angle_deg: b.attack_angle_deg,
+                vertical_velocity_mps: b.td_vertical_velocity_mps,
+                forward_velocity_mps: b.td_forward_velocity_mps,
+                step_length_m: b.step_length_m,
+                energy_j: start.energy_j,
+                converged_after_steps: Some(count - 1),
+            });
+        }
+    }
+    Err(GaitError::Invalid(format!(
+        "the touch-down state still changed after {} steps",
+        c.max_steps
+    )))
+}
