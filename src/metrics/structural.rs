@@ -1,1 +1,343 @@
-//! Structural response metrics (under construction).
+//! Structural response metrics per response point: peak and RMS acceleration while pedestrians
+//! are on the structure, the largest 1-s running RMS, the Sétra/HiVoSS comfort class (Table 6)
+//! and the UK NA acceleration limit (Eq. 2, Tables 7–9).
+
+use crate::solver::modal::ModalResponse;
+use std::ops::Range;
+
+/// Comfort class of Table 6 (HiVoSS 2008 CL1–CL4; Sétra 2006 maximum/average/minimum/
+/// uncomfortable) from the vertical peak acceleration a_max.
+///
+/// Bounds belong to the better class, since a published limit is a value still accepted:
+/// CL1 a < 0.5, CL2 0.5 ≤ a ≤ 1.0, CL3 1.0 < a ≤ 2.5, CL4 a > 2.5 m/s².
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum ComfortClass {
+    /// Maximum comfort: practically imperceptible (a < 0.5 m/s²).
+    Cl1,
+    /// Medium comfort: merely perceptible (0.5–1.0 m/s²).
+    Cl2,
+    /// Minimum comfort: perceived but not intolerable (1.0–2.5 m/s²).
+    Cl3,
+    /// Uncomfortable: not acceptable (a > 2.5 m/s²).
+    Cl4,
+}
+
+impl ComfortClass {
+    /// Class of a peak vertical acceleration, m/s² (Table 6).
+    pub fn from_peak(a_max_mps2: f64) -> Self {
+        if a_max_mps2 < 0.5 {
+            ComfortClass::Cl1
+        } else if a_max_mps2 <= 1.0 {
+            ComfortClass::Cl2
+        } else if a_max_mps2 <= 2.5 {
+            ComfortClass::Cl3
+        } else {
+            ComfortClass::Cl4
+        }
+    }
+
+    /// `CL1` … `CL4`, as output columns spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            ComfortClass::Cl1 => "CL1",
+            ComfortClass::Cl2 => "CL2",
+            ComfortClass::Cl3 => "CL3",
+            ComfortClass::Cl4 => "CL4",
+        }
+    }
+}
+
+/// Figures of one response point over the window with pedestrians on the structure.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointMetrics {
+    /// Largest |a|, m/s².
+    pub a_max_mps2: f64,
+    /// RMS of a over the window, m/s².
+    pub a_rms_mps2: f64,
+    /// Largest RMS over any 1 s of the window (the whole window if shorter), m/s².
+    pub a_rms_1s_max_mps2: f64,
+    /// Table 6 class of `a_max_mps2`.
+    pub comfort: ComfortClass,
+}
+
+/// Metrics of an acceleration history sampled every `dt_s` over the sample ranges `window`
+/// (sorted, disjoint). A 1-s RMS never spans a gap between ranges.
+pub fn point_metrics(
+    acceleration_mps2: &[f64],
+    dt_s: f64,
+    window: &[Range<usize>],
+) -> Result<PointMetrics, String> {
+    if !(dt_s.is_finite() && dt_s > 0.0) {
+        return Err(format!("sample interval must be positive, got {dt_s} s"));
+    }
+    let span = (1.0 / dt_s).round().max(1.0) as usize;
+    let (mut peak, mut sum_sq, mut count, mut rms_1s) = (0.0_f64, 0.0, 0usize, 0.0_f64);
+    for r in window {
+        let samples = acceleration_mps2.get(r.clone()).ok_or_else(|| {
+            format!(
+                "window {r:?} exceeds the {} samples",
+                acceleration_mps2.len()
+            )
+        })?;
+        if samples.is_empty() {
+            continue;
+        }
+        let squares: Vec<f64> = samples.iter().map(|a| a * a).collect();
+        peak = samples.iter().fold(peak, |m, a| m.max(a.abs()));
+        sum_sq += squares.iter().sum::<f64>();
+        count += samples.len();
+        let w = span.min(squares.len());
+        let mut running: f64 = squares[..w].iter().sum();
+        let mut best = running;
+        for i in w..squares.len() {
+            running += squares[i] - squares[i - w];
+            best = best.max(running);
+        }
+        rms_1s = rms_1s.max((best.max(0.0) / w as f64).sqrt());
+    }
+    if count == 0 {
+        return Err("no samples while a pedestrian is on the structure".into());
+    }
+    Ok(PointMetrics {
+        a_max_mps2: peak,
+        a_rms_mps2: (sum_sq / count as f64).sqrt(),
+        a_rms_1s_max_mps2: rms_1s,
+        comfort: ComfortClass::from_peak(peak),
+    })
+}
+
+/// [`point_metrics`] of every response point of a solved crossing, in point order.
+pub fn response_metrics(response: &ModalResponse) -> Result<Vec<PointMetrics>, String> {
+    response
+        .points
+        .iter()
+        .map(|p| {
+            point_metrics(&p.acceleration_mps2, response.dt_s, &response.window)
+                .map_err(|e| format!("response point {}: {e}", p.name))
+        })
+        .collect()
+}
+
+/// Site usage, Table 7 (UK NA to BS EN 1991-2, 2008).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SiteUsage {
+    /// Primary route for hospitals or other high-sensitivity routes: k1 = 0.6.
+    Hospital,
+    /// Primary route for a school: k1 = 0.8.
+    School,
+    /// Primary route for sports stadia or other high-usage routes: k1 = 0.8.
+    Stadium,
+    /// Major urban centre: k1 = 1.0.
+    UrbanCentre,
+    /// Suburban crossing: k1 = 1.3.
+    Suburban,
+    /// Rural environment: k1 = 1.6.
+    Rural,
+}
+
+impl SiteUsage {
+    /// k1 of Table 7.
+    pub fn k1(self) -> f64 {
+        match self {
+            SiteUsage::Hospital => 0.6,
+            SiteUsage::School | SiteUsage::Stadium => 0.8,
+            SiteUsage::UrbanCentre => 1.0,
+            SiteUsage::Suburban => 1.3,
+            SiteUsage::Rural => 1.6,
+        }
+    }
+}
+
+/// Route redundancy, Table 8.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RouteRedundancy {
+    /// Sole means of access: k2 = 0.7.
+    SoleMeans,
+    /// Primary route: k2 = 1.0.
+    Primary,
+    /// Alternative routes readily available: k2 = 1.3.
+    Alternative,
+}
+
+impl RouteRedundancy {
+    /// k2 of Table 8.
+    pub fn k2(self) -> f64 {
+        match self {
+            RouteRedundancy::SoleMeans => 0.7,
+            RouteRedundancy::Primary => 1.0,
+            RouteRedundancy::Alternative => 1.3,
+        }
+    }
+}
+
+/// Height of the structure, Table 9.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BridgeHeight {
+    /// Greater than 8 m: k3 = 0.7.
+    Over8m,
+    /// 4 m to 8 m: k3 = 1.0.
+    From4To8m,
+    /// Less than 4 m: k3 = 1.1.
+    Under4m,
+}
+
+impl BridgeHeight {
+    /// k3 of Table 9.
+    pub fn k3(self) -> f64 {
+        match self {
+            BridgeHeight::Over8m => 0.7,
+            BridgeHeight::From4To8m => 1.0,
+            BridgeHeight::Under4m => 1.1,
+        }
+    }
+}
+
+/// The four factors of the UK NA limit, Eq. 2.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UkNaFactors {
+    /// Site usage factor k1 (Table 7).
+    pub k1: f64,
+    /// Route redundancy factor k2 (Table 8).
+    pub k2: f64,
+    /// Structure height factor k3 (Table 9).
+    pub k3: f64,
+    /// Exposure factor k4, 1.0 unless determined otherwise for the project.
+    pub k4: f64,
+}
+
+impl UkNaFactors {
+    /// Factors from Tables 7–9, with k4 = 1.0.
+    pub fn from_tables(
+        usage: SiteUsage,
+        redundancy: RouteRedundancy,
+        height: BridgeHeight,
+    ) -> Self {
+        Self {
+            k1: usage.k1(),
+            k2: redundancy.k2(),
+            k3: height.k3(),
+            k4: 1.0,
+        }
+    }
+
+    /// a_limit = 1.0 k1 k2 k3 k4 clamped to 0.5–2.0 m/s² (Eq. 2).
+    pub fn limit_mps2(&self) -> f64 {
+        (self.k1 * self.k2 * self.k3 * self.k4).clamp(0.5, 2.0)
+    }
+
+    /// True if a peak acceleration `a_max_mps2` does not exceed the limit.
+    pub fn passes(&self, a_max_mps2: f64) -> bool {
+        a_max_mps2 <= self.limit_mps2()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn comfort_bounds_belong_to_the_better_class() {
+        use ComfortClass::*;
+        let cases = [
+            (0.49, Cl1),
+            (0.5, Cl2),
+            (1.0, Cl2),
+            (1.01, Cl3),
+            (2.5, Cl3),
+            (2.51, Cl4),
+        ];
+        for (a, class) in cases {
+            assert_eq!(ComfortClass::from_peak(a), class, "a = {a}");
+        }
+    }
+
+    /// Table 24: Aberfeldy, rural, sole means of access, 4–8 m high → 1.12 m/s²; the measured
+    /// 2.14 m/s² fails it and is CL3 (Sec. 4.1.1.1).
+    #[test]
+    fn uk_na_aberfeldy_table24() {
+        let f = UkNaFactors::from_tables(
+            SiteUsage::Rural,
+            RouteRedundancy::SoleMeans,
+            BridgeHeight::From4To8m,
+        );
+        assert!((f.limit_mps2() - 1.12).abs() < 1e-12);
+        assert!(!f.passes(2.14));
+        assert_eq!(ComfortClass::from_peak(2.14), ComfortClass::Cl3);
+    }
+
+    /// Table 26: Złotnicka, suburban, primary route, ≤ 8 m → 1.3 m/s².
+    #[test]
+    fn uk_na_zlotnicka_table26() {
+        let f = UkNaFactors::from_tables(
+            SiteUsage::Suburban,
+            RouteRedundancy::Primary,
+            BridgeHeight::From4To8m,
+        );
+        assert!((f.limit_mps2() - 1.3).abs() < 1e-12);
+        assert!(f.passes(0.14));
+    }
+
+    /// Eq. 2: the limit is clamped to 0.5–2.0 m/s².
+    #[test]
+    fn uk_na_limit_is_clamped() {
+        let low = UkNaFactors::from_tables(
+            SiteUsage::Hospital,
+            RouteRedundancy::SoleMeans,
+            BridgeHeight::Over8m,
+        );
+        assert_eq!(low.limit_mps2(), 0.5);
+        let high = UkNaFactors {
+            k1: 1.6,
+            k2: 1.3,
+            k3: 1.1,
+            k4: 1.0,
+        };
+        assert_eq!(high.limit_mps2(), 2.0);
+    }
+
+    /// A sine of amplitude A has RMS A/√2 over whole periods; the 1-s RMS of a burst is
+    /// found inside a longer quiet record; the window excludes what lies outside it.
+    #[test]
+    fn rms_and_running_rms() {
+        let dt = 1e-3;
+        let sine: Vec<f64> = (0..4000)
+            .map(|i| 2.0 * (std::f64::consts::TAU * i as f64 * dt).sin())
+            .collect();
+        let m = point_metrics(
+            &sine,
+            dt,
+            &[Range {
+                start: 0,
+                end: 4000,
+            }],
+        )
+        .unwrap();
+        assert!((m.a_rms_mps2 - 2.0 / 2f64.sqrt()).abs() < 1e-9);
+        assert!((m.a_rms_1s_max_mps2 - 2.0 / 2f64.sqrt()).abs() < 1e-9);
+        assert!((m.a_max_mps2 - 2.0).abs() < 1e-4);
+
+        let mut burst = vec![0.0; 10_000];
+        burst[5000..6000].fill(3.0);
+        burst[9000] = 50.0;
+        let m = point_metrics(
+            &burst,
+            dt,
+            &[Range {
+                start: 0,
+                end: 8000,
+            }],
+        )
+        .unwrap();
+        assert_eq!(m.a_max_mps2, 3.0);
+        assert!((m.a_rms_1s_max_mps2 - 3.0).abs() < 1e-12);
+        assert!((m.a_rms_mps2 - (9.0_f64 / 8.0).sqrt()).abs() < 1e-12);
+        assert_eq!(m.comfort, ComfortClass::Cl4);
+    }
+
+    #[test]
+    fn empty_or_bad_window_is_an_error() {
+        assert!(point_metrics(&[1.0; 10], 1e-3, &[]).is_err());
+        assert!(point_metrics(&[1.0; 10], 1e-3, &[Range { start: 5, end: 20 }]).is_err());
+        assert!(point_metrics(&[1.0; 10], 0.0, &[Range { start: 0, end: 10 }]).is_err());
+    }
+}
