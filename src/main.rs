@@ -1,9 +1,10 @@
 //! The `stride` command line: parses arguments and calls the library. Exit codes: 0 ok,
 //! 1 an expectation missed or runs failed, 2 bad input.
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use stride::run::{RunOptions, Shard};
 
 /// stride — declarative batch studies of walking human–structure interaction.
 ///
@@ -15,31 +16,53 @@ use std::process::ExitCode;
 /// open results/<study>/runs/ in your dataframe tool. `stride check` compares a study's
 /// results with the published values in its `expect:` list.
 #[derive(Parser, Debug)]
-#[command(name = "stride", version, about, long_about, arg_required_else_help = true)]
+#[command(
+    name = "stride",
+    version,
+    about,
+    long_about,
+    arg_required_else_help = true
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
 }
 
+/// Options shared by `run` and `check`.
+#[derive(Args, Debug)]
+struct Exec {
+    /// Output folder; the study writes into <OUT>/<study name>/.
+    #[arg(short, long, default_value = "results")]
+    out: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Also write time histories to series/ (as `record: true` on every scenario).
+    #[arg(long)]
+    series: bool,
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Run every run of a study and write Parquet tables to DIR/<study>/.
+    /// Run every run of a study and write Parquet tables to OUT/<study>/.
     ///
     /// Output: runs/part-*.parquet (one row per run: inputs that vary, status, structure
     /// metrics per response point), pedestrians/part-*.parquet (one row per run and
-    /// pedestrian), summary.parquet, manifest.json. See README "Output columns".
+    /// pedestrian), series/ (with --series), summary.parquet, manifest.json. See the README,
+    /// "Outputs".
     Run {
         /// The study file.
         study: PathBuf,
-        /// Output folder; the study writes into <DIR>/<study name>/.
-        #[arg(short, long, default_value = "results")]
-        out: PathBuf,
-        /// Worker threads (default: all cores).
+        #[command(flatten)]
+        exec: Exec,
+        /// Solve only shard I of N (0-based), e.g. 0/4; defaults from SLURM_ARRAY_TASK_ID and
+        /// SLURM_ARRAY_TASK_COUNT, or JOB_COMPLETION_INDEX and STRIDE_SHARD_COUNT. Then run
+        /// `stride merge OUT/<study>` once all shards are done.
+        #[arg(long, value_parser = Shard::parse)]
+        shard: Option<Shard>,
+        /// Keep the complete parts of an interrupted run and solve only the missing runs.
         #[arg(long)]
-        threads: Option<usize>,
-        /// Also write time histories to series/ (as `record: true` on every scenario).
-        #[arg(long)]
-        series: bool,
+        resume: bool,
     },
     /// Parse and check a study, print its scenarios and run counts; nothing is run.
     Validate {
@@ -54,22 +77,40 @@ enum Command {
         #[arg(long, default_value_t = 50)]
         limit: u64,
     },
+    /// Run studies and compare with their `expect:` values; exit 1 on any miss.
+    Check {
+        /// Study files (default: every studies/*.yaml).
+        studies: Vec<PathBuf>,
+        #[command(flatten)]
+        exec: Exec,
+    },
+    /// After sharded runs: check that every run is there once, write summary and manifest.
+    Merge {
+        /// The study's output folder, e.g. results/<study>.
+        dir: PathBuf,
+        /// The study file, if it is no longer where the shards read it.
+        #[arg(long)]
+        study: Option<PathBuf>,
+    },
     /// Print the JSON Schema of study files (also in schemas/study.schema.json).
     ///
     /// Editors with yaml-language-server validate and complete a study that starts with
     /// `# yaml-language-server: $schema=../schemas/study.schema.json`.
     Schema,
-    /// Run studies and compare with their `expect:` values; exit 1 on any miss.
-    Check {
-        /// Study files (default: every studies/*.yaml).
-        studies: Vec<PathBuf>,
-        /// Output folder for the runs.
-        #[arg(short, long, default_value = "results")]
-        out: PathBuf,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-    },
+}
+
+fn options(exec: Exec, shard: Option<Shard>, resume: bool) -> Result<RunOptions, String> {
+    let shard = match shard {
+        Some(s) => s,
+        None => Shard::from_env(|k| std::env::var(k).ok())?.unwrap_or_default(),
+    };
+    Ok(RunOptions {
+        out: exec.out,
+        threads: exec.threads,
+        series: exec.series,
+        shard,
+        resume,
+    })
 }
 
 fn main() -> ExitCode {
@@ -78,22 +119,27 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run {
             study,
-            out,
-            threads,
-            series,
-        } => stride::run::cli_run(&study, &out, threads, series),
+            exec,
+            shard,
+            resume,
+        } => options(exec, shard, resume).and_then(|o| stride::run::cli_run(&study, &o)),
         Command::Validate { study } => stride::run::cli_validate(&study),
         Command::Expand { study, limit } => stride::run::cli_expand(&study, limit),
+        Command::Check { studies, exec } => options(exec, Some(Shard::default()), false)
+            .and_then(|o| stride::run::cli_check(&studies, &o)),
+        Command::Merge { dir, study } => stride::run::cli_merge(&dir, study.as_deref()),
         Command::Schema => {
             print!("{}", stride::study::json_schema());
             Ok(0)
         }
-        Command::Check { studies, out, threads } => stride::run::cli_check(&studies, &out, threads),
     };
     match result {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
             eprint!("{e}");
+            if !e.ends_with('\n') {
+                eprintln!();
+            }
             ExitCode::from(2)
         }
     }

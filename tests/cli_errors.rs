@@ -63,7 +63,11 @@ fn assert_error(name: &str, from: &str, to: &str, line: u32, key: &str, says: &s
         "{name}: no key `{key}` in\n{}",
         o.stderr
     );
-    assert!(o.stderr.contains(says), "{name}: no `{says}` in\n{}", o.stderr);
+    assert!(
+        o.stderr.contains(says),
+        "{name}: no `{says}` in\n{}",
+        o.stderr
+    );
 }
 
 #[test]
@@ -143,7 +147,14 @@ fn non_positive_frequency() {
 
 #[test]
 fn time_step_too_large() {
-    assert_error("dt.yaml", "dt: 0.001", "dt: 0.02", 3, "solver.dt", "too large");
+    assert_error(
+        "dt.yaml",
+        "dt: 0.001",
+        "dt: 0.02",
+        3,
+        "solver.dt",
+        "too large",
+    );
 }
 
 #[test]
@@ -208,12 +219,17 @@ fn bad_mode_shape_expression() {
 
 #[test]
 fn unknown_case_column() {
-    let text =
-        format!("{BASE}cases:\n  columns: [cohorts.walker.weight]\n  rows:\n    - {{ label: a, values: [70] }}\n");
+    let text = format!(
+        "{BASE}cases:\n  columns: [cohorts.walker.weight]\n  rows:\n    - {{ label: a, values: [70] }}\n"
+    );
     let o = validate(&text, "case.yaml");
     assert_eq!(o.code, 2, "{}", o.stderr);
     assert!(o.stderr.contains("case.yaml:22:"), "{}", o.stderr);
-    assert!(o.stderr.contains("key: cohorts.walker.weight"), "{}", o.stderr);
+    assert!(
+        o.stderr.contains("key: cohorts.walker.weight"),
+        "{}",
+        o.stderr
+    );
 }
 
 #[test]

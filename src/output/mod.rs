@@ -1,9 +1,10 @@
 //! Outputs: Parquet tables (zstd, provenance in the footer key-value metadata), the manifest,
 //! and reading them back for `stride check` and `stride merge`.
 
+pub mod summary;
 pub mod table;
 
-pub use table::{Row, Table, Value};
+pub use table::{ColumnType, Row, Schema, Table, Value};
 
 use parquet::arrow::ArrowWriter;
 use parquet::basic::{Compression, ZstdLevel};
@@ -24,6 +25,8 @@ pub struct Provenance {
     pub study_hash: String,
     /// Master seed.
     pub seed: u64,
+    /// The study file as given (lets `stride merge` find it).
+    pub study_file: String,
 }
 
 impl Provenance {
@@ -33,6 +36,7 @@ impl Provenance {
             KeyValue::new("stride.study".into(), self.study.clone()),
             KeyValue::new("stride.study_sha256".into(), self.study_hash.clone()),
             KeyValue::new("stride.seed".into(), self.seed.to_string()),
+            KeyValue::new("stride.study_file".into(), self.study_file.clone()),
         ]
     }
 }
@@ -55,7 +59,8 @@ pub fn write_parquet(path: &Path, table: &Table, prov: &Provenance) -> io::Resul
         .set_created_by(format!("stride {}", prov.version))
         .build();
     let batch = table.to_batch();
-    let mut w = ArrowWriter::try_new(file, batch.schema(), Some(props)).map_err(io::Error::other)?;
+    let mut w =
+        ArrowWriter::try_new(file, batch.schema(), Some(props)).map_err(io::Error::other)?;
     w.write(&batch).map_err(io::Error::other)?;
     w.close().map_err(io::Error::other)?;
     fs::rename(&tmp, path)
@@ -100,4 +105,111 @@ pub fn write_manifest(dir: &Path, manifest: &Manifest) -> io::Result<()> {
         serde_json::to_string_pretty(manifest).map_err(io::Error::other)? + "\n",
     )?;
     fs::rename(&tmp, path)
+}
+
+/// The part file of a chunk starting at run `first`: names sort in run order.
+pub fn part_name(first: u64) -> String {
+    format!("part-{first:012}.parquet")
+}
+
+/// Complete part files of a dataset folder, as (first run index, path), in run order.
+pub fn part_files(dir: &Path) -> io::Result<Vec<(u64, PathBuf)>> {
+    let mut parts = Vec::new();
+    let entries = match fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(parts),
+        Err(e) => return Err(e),
+    };
+    for entry in entries {
+        let path = entry?.path();
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        if let Some(first) = name
+            .strip_prefix("part-")
+            .and_then(|r| r.strip_suffix(".parquet"))
+            .and_then(|n| n.parse().ok())
+        {
+            parts.push((first, path));
+        }
+    }
+    parts.sort();
+    Ok(parts)
+}
+
+/// Remove leftovers of interrupted writes (`*.tmp`) in a dataset folder.
+pub fn remove_temporaries(dir: &Path) -> io::Result<()> {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return Ok(());
+    };
+    for entry in entries {
+        let path = entry?.path();
+        if path.extension().is_some_and(|e| e == "tmp") {
+            fs::remove_file(path)?;
+        }
+    }
+    Ok(())
+}
+
+/// Footer key-value metadata and row count of a Parquet file.
+pub fn footer(path: &Path) -> io::Result<(Vec<(String, String)>, u64)> {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let reader = SerializedFileReader::new(fs::File::open(path)?).map_err(io::Error::other)?;
+    let meta = reader.metadata().file_metadata();
+    let kv = meta.key_value_metadata().map_or_else(Vec::new, |kv| {
+        kv.iter()
+            .map(|k| (k.key.clone(), k.value.clone().unwrap_or_default()))
+            .collect()
+    });
+    Ok((kv, meta.num_rows() as u64))
+}
+
+/// Read a Parquet file written by stride back into a [`Table`].
+pub fn read_parquet(path: &Path) -> io::Result<Table> {
+    use arrow::array::{Array, AsArray};
+    use arrow::datatypes::{DataType, Float64Type, UInt32Type, UInt64Type};
+    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+    let reader = ParquetRecordBatchReaderBuilder::try_new(fs::File::open(path)?)
+        .map_err(io::Error::other)?
+        .build()
+        .map_err(io::Error::other)?;
+    let mut table = Table::default();
+    for batch in reader {
+        let batch = batch.map_err(io::Error::other)?;
+        let schema = batch.schema();
+        for r in 0..batch.num_rows() {
+            let mut row = Row::new();
+            for (f, col) in schema.fields().iter().zip(batch.columns()) {
+                if col.is_null(r) {
+                    continue;
+                }
+                let v = match f.data_type() {
+                    DataType::Float64 => Value::F64(col.as_primitive::<Float64Type>().value(r)),
+                    DataType::UInt32 => Value::U32(col.as_primitive::<UInt32Type>().value(r)),
+                    DataType::UInt64 => Value::U64(col.as_primitive::<UInt64Type>().value(r)),
+                    DataType::Boolean => Value::Bool(col.as_boolean().value(r)),
+                    DataType::Utf8 => Value::Str(col.as_string::<i32>().value(r).to_string()),
+                    other => {
+                        return Err(io::Error::other(format!(
+                            "{}: unexpected column type {other}",
+                            path.display()
+                        )));
+                    }
+                };
+                row.push((f.name().clone(), v));
+            }
+            table.push(row);
+        }
+    }
+    Ok(table)
+}
+
+/// Every part of a dataset folder, concatenated in run order.
+pub fn read_dataset(dir: &Path) -> io::Result<Table> {
+    let mut out = Table::default();
+    for (_, path) in part_files(dir)? {
+        let t = read_parquet(&path)?;
+        for r in 0..t.len() {
+            out.push(t.row(r));
+        }
+    }
+    Ok(out)
 }

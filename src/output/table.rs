@@ -2,8 +2,10 @@
 //! in first-seen order, and missing cells are null. Converted to an Arrow record batch for
 //! Parquet.
 
-use arrow::array::{ArrayRef, BooleanBuilder, Float64Builder, StringBuilder, UInt32Builder, UInt64Builder};
-use arrow::datatypes::{DataType, Field, Schema};
+use arrow::array::{
+    ArrayRef, BooleanBuilder, Float64Builder, StringBuilder, UInt32Builder, UInt64Builder,
+};
+use arrow::datatypes::{DataType, Field, Schema as ArrowSchema};
 use arrow::record_batch::RecordBatch;
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -49,6 +51,36 @@ impl Value {
 /// One output row.
 pub type Row = Vec<(String, Value)>;
 
+/// The type of a column.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColumnType {
+    /// Float64.
+    F64,
+    /// UInt32.
+    U32,
+    /// UInt64.
+    U64,
+    /// Boolean.
+    Bool,
+    /// Utf8.
+    Str,
+}
+
+impl ColumnType {
+    fn data_type(self) -> DataType {
+        match self {
+            ColumnType::F64 => DataType::Float64,
+            ColumnType::U32 => DataType::UInt32,
+            ColumnType::U64 => DataType::UInt64,
+            ColumnType::Bool => DataType::Boolean,
+            ColumnType::Str => DataType::Utf8,
+        }
+    }
+}
+
+/// Column names and types, in order.
+pub type Schema = Vec<(String, ColumnType)>;
+
 /// Rows collected column-wise.
 #[derive(Default, Debug, Clone)]
 pub struct Table {
@@ -57,15 +89,35 @@ pub struct Table {
     index: HashMap<String, usize>,
     columns: Vec<Vec<Option<Value>>>,
     rows: usize,
+    /// Columns are fixed by a schema: a cell of an unknown column is dropped (and logged).
+    fixed: bool,
 }
 
 impl Table {
+    /// An empty table with fixed columns: every part of a dataset then has the same schema,
+    /// whatever its rows hold. Cells of columns a row does not give are null.
+    pub fn with_schema(schema: &Schema) -> Self {
+        let mut t = Table::default();
+        for (name, ty) in schema {
+            t.index.insert(name.clone(), t.names.len());
+            t.names.push(name.clone());
+            t.types.push(ty.data_type());
+            t.columns.push(Vec::new());
+        }
+        t.fixed = true;
+        t
+    }
+
     /// Append a row; a column's type is set by its first value (a later value of another
     /// type is stored as null, which never happens for stride's own columns).
     pub fn push(&mut self, row: Row) {
         for (name, value) in row {
             let i = match self.index.get(&name) {
                 Some(&i) => i,
+                None if self.fixed => {
+                    tracing::error!(column = %name, "cell of a column outside the table's schema dropped");
+                    continue;
+                }
                 None => {
                     let i = self.names.len();
                     self.index.insert(name.clone(), i);
@@ -96,6 +148,15 @@ impl Table {
         self.rows == 0
     }
 
+    /// Row `r` as (column, value) pairs, nulls left out.
+    pub fn row(&self, r: usize) -> Row {
+        self.names
+            .iter()
+            .zip(&self.columns)
+            .filter_map(|(n, c)| c[r].clone().map(|v| (n.clone(), v)))
+            .collect()
+    }
+
     /// Column names in order.
     pub fn names(&self) -> &[String] {
         &self.names
@@ -120,7 +181,7 @@ impl Table {
             .zip(&self.types)
             .map(|(c, t)| build_array(c, t))
             .collect();
-        let schema = Arc::new(Schema::new(fields));
+        let schema = Arc::new(ArrowSchema::new(fields));
         if arrays.is_empty() {
             return RecordBatch::new_empty(schema);
         }
@@ -146,6 +207,9 @@ fn build_array(cells: &[Option<Value>], t: &DataType) -> ArrayRef {
         DataType::UInt32 => fill!(UInt32Builder::with_capacity(cells.len()), U32),
         DataType::UInt64 => fill!(UInt64Builder::with_capacity(cells.len()), U64),
         DataType::Boolean => fill!(BooleanBuilder::with_capacity(cells.len()), Bool),
-        _ => fill!(StringBuilder::with_capacity(cells.len(), cells.len() * 8), Str),
+        _ => fill!(
+            StringBuilder::with_capacity(cells.len(), cells.len() * 8),
+            Str
+        ),
     }
 }

@@ -1,7 +1,6 @@
 //! `stride check`: compare a study's results with the published values of its `expect:`
 //! list and render a table of expected vs got with sources.
 
-use super::RunReport;
 use crate::output::{Table, Value};
 use crate::study::Study;
 use crate::study::spec::{CellSpec, ExpectSpec};
@@ -34,7 +33,9 @@ pub struct CheckRow {
 fn matches_cell(v: Option<&Value>, c: &CellSpec) -> bool {
     match (v, c) {
         (Some(Value::Str(s)), CellSpec::Str(t)) => s == t,
-        (Some(v), CellSpec::Num(x)) => v.as_f64().is_some_and(|a| (a - x).abs() <= 1e-9 * x.abs().max(1.0)),
+        (Some(v), CellSpec::Num(x)) => v
+            .as_f64()
+            .is_some_and(|a| (a - x).abs() <= 1e-9 * x.abs().max(1.0)),
         _ => false,
     }
 }
@@ -45,7 +46,9 @@ fn cell(t: &Table, col: &str, row: usize) -> Option<Value> {
 
 fn selected_runs(e: &ExpectSpec, runs: &Table) -> Vec<usize> {
     (0..runs.len())
-        .filter(|&r| matches!(cell(runs, "scenario", r), Some(Value::Str(s)) if s == e.scenario.value))
+        .filter(
+            |&r| matches!(cell(runs, "scenario", r), Some(Value::Str(s)) if s == e.scenario.value),
+        )
         .filter(|&r| matches!(cell(runs, "status", r), Some(Value::Str(s)) if s == "ok"))
         .filter(|&r| match &e.case {
             None => true,
@@ -59,10 +62,8 @@ fn selected_runs(e: &ExpectSpec, runs: &Table) -> Vec<usize> {
         .collect()
 }
 
-/// Evaluate every expectation of the study against a finished run.
-pub fn compare(study: &Study, report: &RunReport) -> Vec<CheckRow> {
-    let runs = &report.runs_table;
-    let peds = &report.pedestrians_table;
+/// Evaluate every expectation of the study against its `runs` and `pedestrians` tables.
+pub fn compare(study: &Study, runs: &Table, peds: &Table) -> Vec<CheckRow> {
     study
         .spec
         .expect
@@ -135,7 +136,10 @@ pub fn render(study: &Study, rows: &[CheckRow]) -> String {
         let (got, diff) = match r.got {
             Some(g) => (
                 format!("{g:.4}"),
-                format!("{:+.1}%", 100.0 * (g - r.expected) / r.expected.abs().max(1e-12)),
+                format!(
+                    "{:+.1}%",
+                    100.0 * (g - r.expected) / r.expected.abs().max(1e-12)
+                ),
             ),
             None => ("-".into(), "no runs".into()),
         };
@@ -153,6 +157,10 @@ pub fn render(study: &Study, rows: &[CheckRow]) -> String {
         );
     }
     let missed = rows.iter().filter(|r| !r.pass).count();
-    out += &format!("  {} of {} expectation(s) met\n", rows.len() - missed, rows.len());
+    out += &format!(
+        "  {} of {} expectation(s) met\n",
+        rows.len() - missed,
+        rows.len()
+    );
     out
 }

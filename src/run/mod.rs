@@ -1,16 +1,33 @@
 //! The batch runner: expands a study into runs, solves them in parallel with rayon, and
-//! writes the outputs in run order (so results do not depend on the thread count).
+//! streams the outputs in run order, a chunk of runs per part file, so results do not depend
+//! on the thread count, memory stays flat, and an interrupted study resumes where it stopped.
+//!
+//! Part files are named by the index of their first run (`part-000000004096.parquet`): a
+//! dataset folder read in name order is in run order whatever the shards were. A chunk is done
+//! when its `runs/` part exists (written last, under a temporary name then renamed).
 
 pub mod check;
 pub mod pipeline;
+mod shard;
+
+pub use shard::Shard;
 
 use crate::output::{self, Provenance, Table};
 use crate::study::Study;
-use crate::study::located::StudyError;
 use crate::study::param::Cell;
+use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
+
+/// Runs per part file (and per parallel batch) without time series.
+pub const CHUNK_RUNS: u64 = 4096;
+/// Runs per part file when time series are recorded (each run writes many rows).
+pub const CHUNK_RUNS_SERIES: u64 = 8;
+
+const TABLES: [&str; 3] = ["runs", "pedestrians", "series"];
 
 /// Set up `tracing` logs from `RUST_LOG` (default: warnings), on stderr.
 pub fn init_logging() {
@@ -31,69 +48,219 @@ pub struct RunOptions {
     pub threads: Option<usize>,
     /// Record time series for every scenario.
     pub series: bool,
+    /// The slice of the runs this process solves.
+    pub shard: Shard,
+    /// Keep the complete parts of an interrupted run and solve only the rest.
+    pub resume: bool,
 }
 
-/// What a finished study run wrote.
+/// What a study run did.
 #[derive(Clone, Debug)]
 pub struct RunReport {
     /// `<out>/<study>/`.
     pub dir: PathBuf,
-    /// Runs solved.
-    pub runs: u64,
-    /// Runs whose status is not `ok`.
+    /// Runs solved by this process (resumed parts excluded).
+    pub solved: u64,
+    /// Runs of this shard whose status is not `ok` (resumed parts included).
     pub failed: u64,
+    /// Runs of this shard.
+    pub runs: u64,
     /// Wall time, s.
     pub wall_s: f64,
-    /// The runs table (also written to `runs/part-00000.parquet`).
-    pub runs_table: Table,
-    /// The pedestrians table.
-    pub pedestrians_table: Table,
+    /// Whether the summary and manifest were written (the whole study is complete).
+    pub finalized: bool,
 }
 
-/// Run every run of `study` and write its outputs.
+/// Run the runs of `opts.shard` and, if the study is then complete, write the summary and
+/// manifest.
 pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> {
     let start = Instant::now();
     let dir = opts.out.join(&study.spec.study.value);
+    let io = |e: std::io::Error| format!("cannot write outputs in {}: {e}", dir.display());
+    let total = study.run_count();
+    let range = opts.shard.range(total);
+    let chunk = if opts.series || study.spec.scenarios.iter().any(|s| s.record) {
+        CHUNK_RUNS_SERIES
+    } else {
+        CHUNK_RUNS
+    };
+    for t in TABLES {
+        output::remove_temporaries(&dir.join(t)).map_err(io)?;
+    }
+    let existing: Vec<(u64, PathBuf)> = output::part_files(&dir.join("runs"))
+        .map_err(io)?
+        .into_iter()
+        .filter(|(f, _)| range.contains(f))
+        .collect();
+    let mut done = std::collections::BTreeMap::new();
+    if opts.resume {
+        for (first, path) in &existing {
+            let (kv, rows) = output::footer(path).map_err(io)?;
+            let hash = kv
+                .iter()
+                .find(|(k, _)| k == "stride.study_sha256")
+                .map(|(_, v)| v.as_str());
+            if hash != Some(study.hash.as_str()) {
+                return Err(format!(
+                    "cannot resume: {} was written from a different study file (the study changed since).\n  = help: run again without --resume to start over",
+                    path.display()
+                ));
+            }
+            done.insert(*first, rows);
+        }
+    } else {
+        for t in TABLES {
+            for (first, path) in output::part_files(&dir.join(t)).map_err(io)? {
+                if range.contains(&first) {
+                    std::fs::remove_file(path).map_err(io)?;
+                }
+            }
+        }
+        for f in ["summary.parquet", "manifest.json"] {
+            let _ = std::fs::remove_file(dir.join(f));
+        }
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads.unwrap_or(0))
         .build()
         .map_err(|e| e.to_string())?;
-    let n = study.run_count();
-    tracing::info!(study = %study.spec.study.value, runs = n, "running");
-    let results: Vec<pipeline::RunResult> = pool.install(|| {
-        (0..n)
-            .into_par_iter()
-            .map(|i| pipeline::execute(study, &study.plan(i), opts.series))
-            .collect()
-    });
-    let mut runs_table = Table::default();
-    let mut peds = Table::default();
-    let mut series = Table::default();
-    let mut failed = 0;
-    for r in results {
-        if !r.ok {
-            failed += 1;
-        }
-        runs_table.push(r.run);
-        for p in r.pedestrians {
-            peds.push(p);
-        }
-        for s in r.series {
-            series.push(s);
-        }
-    }
+    let chunks: Vec<(u64, u64)> = (range.start..range.end)
+        .step_by(chunk as usize)
+        .map(|a| (a, (a + chunk).min(range.end)))
+        .filter(|(a, b)| done.get(a) != Some(&(b - a)))
+        .collect();
+    let todo: u64 = chunks.iter().map(|(a, b)| b - a).sum();
+    tracing::info!(study = %study.spec.study.value, runs = total, shard = %opts.shard, todo, "running");
+    let progress = Progress::new(todo);
     let prov = provenance(study);
-    let io = |e: std::io::Error| format!("cannot write outputs in {}: {e}", dir.display());
-    let mut files = Vec::new();
-    for (name, table) in [("runs", &runs_table), ("pedestrians", &peds), ("series", &series)] {
-        if name == "series" && table.is_empty() {
+    let runs_schema = pipeline::runs_schema(study);
+    let peds_schema = pipeline::pedestrians_schema();
+    let series_schema = pipeline::series_schema();
+    for (a, b) in chunks {
+        let results: Vec<pipeline::RunResult> = pool.install(|| {
+            (a..b)
+                .into_par_iter()
+                .map(|i| {
+                    let r = pipeline::execute(study, &study.plan(i), opts.series);
+                    progress.tick();
+                    r
+                })
+                .collect()
+        });
+        let mut runs = Table::with_schema(&runs_schema);
+        let mut peds = Table::with_schema(&peds_schema);
+        let mut series = Table::with_schema(&series_schema);
+        for r in results {
+            runs.push(r.run);
+            r.pedestrians.into_iter().for_each(|p| peds.push(p));
+            r.series.into_iter().for_each(|s| series.push(s));
+        }
+        let name = output::part_name(a);
+        if !series.is_empty() {
+            output::write_parquet(&dir.join("series").join(&name), &series, &prov).map_err(io)?;
+        }
+        output::write_parquet(&dir.join("pedestrians").join(&name), &peds, &prov).map_err(io)?;
+        output::write_parquet(&dir.join("runs").join(&name), &runs, &prov).map_err(io)?;
+        progress.log_chunk(b - range.start, range.end - range.start);
+    }
+    progress.finish();
+    let complete = output::part_files(&dir.join("runs"))
+        .map_err(io)?
+        .iter()
+        .map(|(_, p)| output::footer(p).map(|f| f.1))
+        .sum::<std::io::Result<u64>>()
+        .map_err(io)?
+        == total;
+    let failed = count_failed(&dir, range.clone()).map_err(io)?;
+    let wall_s = start.elapsed().as_secs_f64();
+    if complete {
+        finalize(study, &dir, wall_s)?;
+    }
+    Ok(RunReport {
+        dir,
+        solved: todo,
+        failed,
+        runs: range.end - range.start,
+        wall_s,
+        finalized: complete,
+    })
+}
+
+fn count_failed(dir: &Path, range: std::ops::Range<u64>) -> std::io::Result<u64> {
+    let mut failed = 0;
+    for (first, path) in output::part_files(&dir.join("runs"))? {
+        if !range.contains(&first) {
             continue;
         }
-        let rel = format!("{name}/part-00000.parquet");
-        output::write_parquet(&dir.join(&rel), table, &prov).map_err(io)?;
-        files.push(rel);
+        let t = output::read_parquet(&path)?;
+        if let Some(col) = t.column("status") {
+            failed += col
+                .iter()
+                .filter(|v| !matches!(v, Some(output::Value::Str(s)) if s == "ok"))
+                .count() as u64;
+        }
     }
-    let wall_s = start.elapsed().as_secs_f64();
+    Ok(failed)
+}
+
+/// Check that `dir` holds every run of `study` exactly once, then write `summary.parquet`
+/// (streamed in run order) and `manifest.json`.
+pub fn finalize(study: &Study, dir: &Path, wall_s: f64) -> Result<(), String> {
+    let io = |e: std::io::Error| format!("{}: {e}", dir.display());
+    let total = study.run_count();
+    let mut next = 0u64;
+    let metrics: Vec<String> = pipeline::runs_schema(study)
+        .into_iter()
+        .map(|(n, _)| n)
+        .filter(|n| n.starts_with("a_max_") || n.starts_with("a_rms_"))
+        .collect();
+    let mut summary = output::summary::SummaryBuilder::new(metrics);
+    let mut failed = 0u64;
+    for (first, path) in output::part_files(&dir.join("runs")).map_err(io)? {
+        let (kv, _) = output::footer(&path).map_err(io)?;
+        if !kv
+            .iter()
+            .any(|(k, v)| k == "stride.study_sha256" && *v == study.hash)
+        {
+            return Err(format!(
+                "{} was written from a different study file",
+                path.display()
+            ));
+        }
+        if first != next {
+            return Err(format!(
+                "runs {next}..{first} are missing or duplicated in {} (is a shard still running or did it fail?)",
+                dir.display()
+            ));
+        }
+        let t = output::read_parquet(&path).map_err(io)?;
+        for r in 0..t.len() {
+            let row = t.row(r);
+            if !matches!(row.iter().find(|(n, _)| n == "status"), Some((_, output::Value::Str(s))) if s == "ok")
+            {
+                failed += 1;
+            }
+            summary.push(group_key(study, first + r as u64), &row);
+        }
+        next = first + t.len() as u64;
+    }
+    if next != total {
+        return Err(format!(
+            "{} holds {next} of {total} runs: run the missing shards (or --resume) first",
+            dir.display()
+        ));
+    }
+    let prov = provenance(study);
+    output::write_parquet(&dir.join("summary.parquet"), &summary.finish(), &prov).map_err(io)?;
+    let mut files = vec!["summary.parquet".to_string()];
+    for t in TABLES {
+        for (_, p) in output::part_files(&dir.join(t)).map_err(io)? {
+            files.push(format!(
+                "{t}/{}",
+                p.file_name().and_then(|n| n.to_str()).unwrap_or_default()
+            ));
+        }
+    }
     files.push("manifest.json".into());
     let manifest = output::Manifest {
         stride_version: prov.version.clone(),
@@ -101,20 +268,77 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
         study_file: study.path.display().to_string(),
         study_sha256: prov.study_hash.clone(),
         seed: prov.seed,
-        runs: n,
+        runs: total,
         failed,
         wall_time_s: wall_s,
         files,
     };
-    output::write_manifest(&dir, &manifest).map_err(io)?;
-    Ok(RunReport {
-        dir,
-        runs: n,
-        failed,
-        wall_s,
-        runs_table,
-        pedestrians_table: peds,
-    })
+    output::write_manifest(dir, &manifest).map_err(io)
+}
+
+/// The summary group of run `index`: scenario, case and grid coordinates (samples pooled).
+fn group_key(study: &Study, index: u64) -> output::Row {
+    let plan = study.plan(index);
+    let sp = &study.plans[plan.scenario];
+    let mut key: output::Row = vec![("scenario".into(), output::Value::Str(sp.name.clone()))];
+    if let (Some(c), Some(cases)) = (plan.case, &study.cases) {
+        key.push((
+            "case_label".into(),
+            output::Value::Str(cases.labels[c].clone()),
+        ));
+    }
+    for (slot, cell) in study.inputs(&plan) {
+        if sp.axes.contains(&slot) {
+            key.push((study.slots[slot].path.clone(), cell_value(&cell)));
+        }
+    }
+    key
+}
+
+/// Progress: a bar with rate and ETA on a terminal, periodic log lines otherwise.
+struct Progress {
+    bar: Option<ProgressBar>,
+    done: AtomicU64,
+    start: Instant,
+}
+
+impl Progress {
+    fn new(total: u64) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let b = ProgressBar::new(total);
+            b.set_style(
+                ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {per_sec}  ETA {eta}")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            b
+        });
+        Progress {
+            bar,
+            done: AtomicU64::new(0),
+            start: Instant::now(),
+        }
+    }
+
+    fn tick(&self) {
+        self.done.fetch_add(1, Ordering::Relaxed);
+        if let Some(b) = &self.bar {
+            b.inc(1);
+        }
+    }
+
+    fn log_chunk(&self, done_in_shard: u64, of: u64) {
+        if self.bar.is_none() {
+            let n = self.done.load(Ordering::Relaxed);
+            let rate = n as f64 / self.start.elapsed().as_secs_f64().max(1e-9);
+            tracing::info!("{done_in_shard}/{of} runs, {rate:.0} runs/s");
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
 }
 
 /// Provenance of a study's outputs.
@@ -124,11 +348,12 @@ pub fn provenance(study: &Study) -> Provenance {
         study: study.spec.study.value.clone(),
         study_hash: study.hash.clone(),
         seed: study.spec.seed,
+        study_file: study.path.display().to_string(),
     }
 }
 
 fn load(path: &Path) -> Result<Study, String> {
-    Study::load(path).map_err(|e: StudyError| e.to_string())
+    Study::load(path).map_err(|e| e.to_string())
 }
 
 /// `stride validate`: parse and check, print scenarios and run counts.
@@ -141,9 +366,18 @@ pub fn cli_validate(path: &Path) -> Result<u8, String> {
         study.run_count()
     );
     for p in &study.plans {
-        let axes: Vec<String> = p.axes.iter().map(|&a| study.slots[a].path.clone()).collect();
+        let axes: Vec<String> = p
+            .axes
+            .iter()
+            .map(|&a| study.slots[a].path.clone())
+            .collect();
+        let random: Vec<String> = p
+            .random
+            .iter()
+            .map(|&a| study.slots[a].path.clone())
+            .collect();
         println!(
-            "  scenario {:<24} {:>8} run(s){}{}",
+            "  scenario {:<24} {:>8} run(s){}{}{}",
             p.name,
             p.runs,
             if axes.is_empty() {
@@ -151,8 +385,16 @@ pub fn cli_validate(path: &Path) -> Result<u8, String> {
             } else {
                 format!("  grid: {}", axes.join(", "))
             },
+            if random.is_empty() {
+                String::new()
+            } else {
+                format!("  random: {}", random.join(", "))
+            },
             if p.uses_cases {
-                format!("  cases: {}", study.cases.as_ref().map_or(0, |c| c.labels.len()))
+                format!(
+                    "  cases: {}",
+                    study.cases.as_ref().map_or(0, |c| c.labels.len())
+                )
             } else {
                 String::new()
             }
@@ -174,7 +416,10 @@ pub fn cli_expand(path: &Path, limit: u64) -> Result<u8, String> {
             .map(|(s, c)| format!("{}={}", study.slots[s].path, c))
             .collect();
         let case = plan.case.map_or(String::new(), |c| {
-            study.cases.as_ref().map_or(c.to_string(), |cs| cs.labels[c].clone())
+            study
+                .cases
+                .as_ref()
+                .map_or(c.to_string(), |cs| cs.labels[c].clone())
         });
         println!(
             "{}\t{}\t{}\t{}\t{}",
@@ -192,29 +437,58 @@ pub fn cli_expand(path: &Path, limit: u64) -> Result<u8, String> {
 }
 
 /// `stride run`.
-pub fn cli_run(path: &Path, out: &Path, threads: Option<usize>, series: bool) -> Result<u8, String> {
+pub fn cli_run(path: &Path, opts: &RunOptions) -> Result<u8, String> {
     let study = load(path)?;
-    let report = run_study(
-        &study,
-        &RunOptions {
-            out: out.to_path_buf(),
-            threads,
-            series,
-        },
-    )?;
+    let report = run_study(&study, opts)?;
     println!(
-        "{}: {} run(s) in {:.2} s, {} failed → {}",
+        "{}: {} run(s) of {} solved in {:.2} s ({:.0} runs/s), {} failed → {}{}",
         study.spec.study.value,
+        report.solved,
         report.runs,
         report.wall_s,
+        report.solved as f64 / report.wall_s.max(1e-9),
         report.failed,
-        report.dir.display()
+        report.dir.display(),
+        if report.finalized {
+            ""
+        } else {
+            "  (shard done; `stride merge` when all shards are)"
+        }
     );
     Ok(u8::from(report.failed > 0))
 }
 
+/// `stride merge DIR`: after sharded runs, check the parts and write summary and manifest.
+pub fn cli_merge(dir: &Path, study_file: Option<&Path>) -> Result<u8, String> {
+    let first = output::part_files(&dir.join("runs"))
+        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .into_iter()
+        .next()
+        .ok_or_else(|| format!("{} has no runs/part-*.parquet", dir.display()))?;
+    let (kv, _) = output::footer(&first.1).map_err(|e| e.to_string())?;
+    let file = match study_file {
+        Some(p) => p.to_path_buf(),
+        None => PathBuf::from(
+            kv.iter()
+                .find(|(k, _)| k == "stride.study_file")
+                .map(|(_, v)| v.clone())
+                .ok_or("parts do not name their study file: pass --study")?,
+        ),
+    };
+    let study = load(&file)?;
+    let start = Instant::now();
+    finalize(&study, dir, start.elapsed().as_secs_f64())?;
+    println!(
+        "{}: merged {} run(s) → {}",
+        study.spec.study.value,
+        study.run_count(),
+        dir.display()
+    );
+    Ok(0)
+}
+
 /// `stride check`.
-pub fn cli_check(paths: &[PathBuf], out: &Path, threads: Option<usize>) -> Result<u8, String> {
+pub fn cli_check(paths: &[PathBuf], opts: &RunOptions) -> Result<u8, String> {
     let paths: Vec<PathBuf> = if paths.is_empty() {
         let mut v: Vec<PathBuf> = std::fs::read_dir("studies")
             .map_err(|e| format!("no study given and cannot read ./studies: {e}"))?
@@ -229,15 +503,11 @@ pub fn cli_check(paths: &[PathBuf], out: &Path, threads: Option<usize>) -> Resul
     let mut missed = 0;
     for p in &paths {
         let study = load(p)?;
-        let report = run_study(
-            &study,
-            &RunOptions {
-                out: out.to_path_buf(),
-                threads,
-                series: false,
-            },
-        )?;
-        let rows = check::compare(&study, &report);
+        let report = run_study(&study, opts)?;
+        let runs = output::read_dataset(&report.dir.join("runs")).map_err(|e| e.to_string())?;
+        let peds =
+            output::read_dataset(&report.dir.join("pedestrians")).map_err(|e| e.to_string())?;
+        let rows = check::compare(&study, &runs, &peds);
         print!("{}", check::render(&study, &rows));
         missed += rows.iter().filter(|r| !r.pass).count();
     }

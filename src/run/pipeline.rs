@@ -1,7 +1,19 @@
 //! One run, start to end: build the run's inputs from the study, solve, compute metrics, and
 //! turn them into output rows. A failing run becomes a row with `status` and `error`.
 
-use crate::output::{Row, Value};
+use crate::metrics::Series;
+use crate::metrics::gait::{DEFAULT_TRANSIENT_S, GaitStatus};
+use crate::metrics::structural::{UkNaFactors, point_metrics, response_metrics};
+use crate::output::{ColumnType, Row, Schema, Value};
+use crate::pedestrian::bipedal::Dof;
+use crate::pedestrian::linear::Body;
+use crate::solver::bipedal::{self, EventKind, GaitEvent, GaitSettings};
+use crate::solver::modal::{self, Integrator, SolverSettings};
+use crate::structure::Surface;
+use crate::study::build;
+use crate::study::param::Cell;
+use crate::study::spec::{ModelSpec, ScenarioSpec};
+use crate::study::visit::Variation;
 use crate::study::{RunPlan, Study};
 
 /// The rows one run contributes to each table.
@@ -17,11 +29,21 @@ pub struct RunResult {
     pub series: Vec<Row>,
 }
 
+/// What a solved run adds to its rows.
+struct Solved {
+    metrics: Row,
+    pedestrians: Vec<Row>,
+    series: Option<Series>,
+}
+
 /// The columns every run row starts with: identity and varying inputs.
 fn identity(study: &Study, plan: &RunPlan) -> Row {
     let mut row: Row = vec![
         ("run_id".into(), Value::Str(plan.id_hex())),
-        ("scenario".into(), Value::Str(study.plans[plan.scenario].name.clone())),
+        (
+            "scenario".into(),
+            Value::Str(study.plans[plan.scenario].name.clone()),
+        ),
         ("sample".into(), Value::U32(plan.sample)),
         ("seed".into(), Value::U64(study.spec.seed)),
     ];
@@ -35,15 +57,426 @@ fn identity(study: &Study, plan: &RunPlan) -> Row {
     row
 }
 
-/// Solve one run.
-pub fn execute(study: &Study, plan: &RunPlan, _series: bool) -> RunResult {
+/// Solve one run; never panics on bad values drawn at run time.
+pub fn execute(study: &Study, plan: &RunPlan, series: bool) -> RunResult {
     let mut run = identity(study, plan);
-    run.push(("status".into(), Value::Str("failed".into())));
-    run.push(("error".into(), Value::Str("solver not wired yet".into())));
-    RunResult {
-        ok: false,
-        run,
-        pedestrians: vec![],
-        series: vec![],
+    let scenario = &study.spec.scenarios[plan.scenario];
+    match solve(study, plan, scenario, series || scenario.record) {
+        Ok(s) => {
+            run.push(("status".into(), Value::Str("ok".into())));
+            run.push(("error".into(), Value::Str(String::new())));
+            run.extend(s.metrics);
+            let head = |i: usize| -> Row {
+                let p = &scenario.pedestrians[i.min(scenario.pedestrians.len() - 1)];
+                vec![
+                    ("run_id".into(), Value::Str(plan.id_hex())),
+                    ("scenario".into(), Value::Str(scenario.name.value.clone())),
+                    ("pedestrian".into(), Value::U32(i as u32)),
+                    ("cohort".into(), Value::Str(p.cohort.value.clone())),
+                ]
+            };
+            let pedestrians = s
+                .pedestrians
+                .into_iter()
+                .enumerate()
+                .map(|(i, r)| {
+                    let mut row = head(i);
+                    row.extend(r);
+                    row
+                })
+                .collect();
+            let series = s
+                .series
+                .map(|s| series_rows(&plan.id_hex(), &s))
+                .unwrap_or_default();
+            RunResult {
+                ok: true,
+                run,
+                pedestrians,
+                series,
+            }
+        }
+        Err(e) => {
+            run.push(("status".into(), Value::Str("failed".into())));
+            run.push(("error".into(), Value::Str(e)));
+            RunResult {
+                ok: false,
+                run,
+                pedestrians: vec![],
+                series: vec![],
+            }
+        }
     }
+}
+
+/// Long (tidy) form: one row per run, channel and sample; pivot on `channel` for a wide table.
+fn series_rows(run_id: &str, s: &Series) -> Vec<Row> {
+    s.channels
+        .iter()
+        .flat_map(|(name, v)| {
+            s.t_s.iter().zip(v).map(move |(t, x)| {
+                vec![
+                    ("run_id".into(), Value::Str(run_id.into())),
+                    ("channel".into(), Value::Str(name.clone())),
+                    ("t".into(), Value::F64(*t)),
+                    ("value".into(), Value::F64(*x)),
+                ]
+            })
+        })
+        .collect()
+}
+
+/// Columns of `series/` parts.
+pub fn series_schema() -> Schema {
+    [
+        ("run_id", ColumnType::Str),
+        ("channel", ColumnType::Str),
+        ("t", ColumnType::F64),
+        ("value", ColumnType::F64),
+    ]
+    .into_iter()
+    .map(|(n, t)| (n.to_string(), t))
+    .collect()
+}
+
+/// Columns of `pedestrians/` parts (MF/SMD and bipedal rows fill different ones).
+pub fn pedestrians_schema() -> Schema {
+    use ColumnType::*;
+    [
+        ("run_id", Str),
+        ("scenario", Str),
+        ("pedestrian", U32),
+        ("cohort", Str),
+        ("model", Str),
+        ("status", Str),
+        ("count", U32),
+        ("mass", F64),
+        ("fs", F64),
+        ("v", F64),
+        ("step_length", F64),
+        ("dlf1", F64),
+        ("dlf2", F64),
+        ("dlf3", F64),
+        ("dlf4", F64),
+        ("grf_max", F64),
+        ("ds_duration", F64),
+        ("td_phase", F64),
+        ("gait_valid", Bool),
+        ("gait_error", Str),
+        ("steps", U32),
+        ("theta0", F64),
+        ("zdot0", F64),
+        ("xdot0", F64),
+        ("e0", F64),
+        ("smd_mass", F64),
+        ("smd_stiffness", F64),
+        ("smd_damping", F64),
+        ("body_a_max", F64),
+    ]
+    .into_iter()
+    .map(|(n, t)| (n.to_string(), t))
+    .collect()
+}
+
+/// Columns of `runs/` parts: identity, every varying input, status, and the structure
+/// metrics of every response point of the structures the scenarios use.
+pub fn runs_schema(study: &Study) -> Schema {
+    use ColumnType::*;
+    let mut s: Schema = vec![
+        ("run_id".into(), Str),
+        ("scenario".into(), Str),
+        ("sample".into(), U32),
+        ("seed".into(), U64),
+    ];
+    if study.cases.is_some() {
+        s.push(("case".into(), U32));
+        s.push(("case_label".into(), Str));
+    }
+    for slot in &study.slots {
+        let numeric = match &slot.variation {
+            Variation::Grid(c) | Variation::Case(c) | Variation::Choice(c, _) => {
+                c.iter().all(|c| matches!(c, Cell::Num(_)))
+            }
+            Variation::Random(_) | Variation::Fixed => true,
+        };
+        s.push((slot.path.clone(), if numeric { F64 } else { Str }));
+    }
+    s.push(("status".into(), Str));
+    s.push(("error".into(), Str));
+    let used: std::collections::BTreeSet<&str> = study
+        .spec
+        .scenarios
+        .iter()
+        .map(|sc| sc.structure.value.as_str())
+        .collect();
+    let structures: Vec<_> = used
+        .iter()
+        .filter_map(|n| study.spec.structures.get(*n))
+        .collect();
+    if structures.iter().any(|st| st.uk_na.is_some()) {
+        s.push(("uk_na_limit".into(), F64));
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for st in &structures {
+        for point in st.points.keys() {
+            if !seen.insert(point.clone()) {
+                continue;
+            }
+            s.push((format!("a_max_{point}"), F64));
+            s.push((format!("a_rms_{point}"), F64));
+            s.push((format!("a_rms_1s_max_{point}"), F64));
+            s.push((format!("comfort_{point}"), Str));
+            if st.uk_na.is_some() {
+                s.push((format!("uk_na_pass_{point}"), Bool));
+            }
+        }
+    }
+    s
+}
+
+fn solve(
+    study: &Study,
+    plan: &RunPlan,
+    scenario: &ScenarioSpec,
+    record: bool,
+) -> Result<Solved, String> {
+    let picks = &plan.picks;
+    let (surface, uk) = build::surface(study, &scenario.structure.value, picks)?;
+    let first = &study.spec.cohorts[&scenario.pedestrians[0].cohort.value];
+    if matches!(first.model.value, ModelSpec::Bipedal(_)) {
+        return solve_bipedal(study, plan, scenario, &surface, uk.as_ref(), record);
+    }
+    let Surface::Modal(structure) = surface else {
+        return Err("moving-force and SMD pedestrians need a modal structure".into());
+    };
+    let pedestrians = build::linear_pedestrians(study, scenario, picks)?;
+    let integrator = match study.spec.solver.integrator.get(picks).as_str() {
+        "rk4" => Integrator::Rk4,
+        other => return Err(format!("unknown integrator `{other}` (known: rk4)")),
+    };
+    let settings = SolverSettings {
+        dt_s: study.spec.solver.dt.get(picks),
+        integrator,
+        tail_s: scenario.tail.as_ref().map_or(0.0, |t| t.get(picks)),
+        duration_s: scenario.duration.as_ref().map(|d| d.get(picks)),
+        record_series: record,
+    };
+    let response = modal::solve(&structure, &pedestrians, &settings)?;
+    let metrics = structure_metrics(
+        &structure.points,
+        &response_metrics(&response)?,
+        uk.as_ref(),
+    );
+    let rows = pedestrians
+        .iter()
+        .zip(&response.pedestrians)
+        .map(|(p, r)| {
+            let mut row: Row = vec![
+                (
+                    "model".into(),
+                    Value::Str(
+                        if matches!(p.body, Body::Force) {
+                            "moving_force"
+                        } else {
+                            "smd"
+                        }
+                        .into(),
+                    ),
+                ),
+                ("count".into(), Value::U32(p.count)),
+                ("mass".into(), Value::F64(p.mass_kg)),
+                ("fs".into(), Value::F64(p.pacing.rate_hz(0.0))),
+                ("v".into(), Value::F64(p.speed_mps)),
+                (
+                    "dlf1".into(),
+                    Value::F64(p.harmonics.first().map_or(0.0, |h| h.dlf)),
+                ),
+            ];
+            if let Body::Smd(b) = p.body {
+                row.push(("smd_mass".into(), Value::F64(b.mass_kg)));
+                row.push(("smd_stiffness".into(), Value::F64(b.stiffness_n_per_m)));
+                row.push(("smd_damping".into(), Value::F64(b.damping_n_s_per_m)));
+            }
+            if let Some(a) = r.body_acceleration_max_mps2 {
+                row.push(("body_a_max".into(), Value::F64(a)));
+            }
+            row
+        })
+        .collect();
+    Ok(Solved {
+        metrics,
+        pedestrians: rows,
+        series: response.series,
+    })
+}
+
+fn solve_bipedal(
+    study: &Study,
+    plan: &RunPlan,
+    scenario: &ScenarioSpec,
+    surface: &Surface,
+    uk: Option<&UkNaFactors>,
+    record: bool,
+) -> Result<Solved, String> {
+    let picks = &plan.picks;
+    let (pedestrians, warnings) = build::bipedal_pedestrians(study, scenario, picks)?;
+    for w in &warnings {
+        tracing::warn!(run = %plan.id_hex(), "{w}");
+    }
+    let settings = GaitSettings {
+        dt_s: study.spec.solver.dt.get(picks),
+        duration_s: scenario.duration.as_ref().map(|d| d.get(picks)),
+        tail_s: scenario.tail.as_ref().map_or(0.0, |t| t.get(picks)),
+        transient_s: scenario
+            .transient
+            .as_ref()
+            .map_or(DEFAULT_TRANSIENT_S, |t| t.get(picks)),
+        ..GaitSettings::default()
+    };
+    let response =
+        bipedal::simulate(surface, &pedestrians, &settings, record).map_err(|e| e.to_string())?;
+    let mut metrics = Row::new();
+    if let (Surface::Modal(structure), Some((t0, t1))) = (surface, response.window) {
+        let dt = response.dt_s;
+        let (first, last) = ((t0 / dt).floor() as usize, (t1 / dt).ceil() as usize + 1);
+        let per_point = response
+            .points
+            .iter()
+            .zip(&structure.points)
+            .map(|(a, p)| {
+                let window = first.min(a.len())..last.min(a.len());
+                point_metrics(a, dt, std::slice::from_ref(&window))
+                    .map_err(|e| format!("response point {}: {e}", p.name))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        metrics = structure_metrics(&structure.points, &per_point, uk);
+    }
+    let rows = pedestrians
+        .iter()
+        .zip(&response.pedestrians)
+        .map(|(p, o)| {
+            let mut row: Row = vec![
+                (
+                    "model".into(),
+                    Value::Str(
+                        if p.params.dof == Dof::One {
+                            "bm1"
+                        } else {
+                            "bm2"
+                        }
+                        .into(),
+                    ),
+                ),
+                ("status".into(), Value::Str(status_name(&o.status).into())),
+                ("theta0".into(), Value::F64(o.start.attack_angle_deg)),
+                ("zdot0".into(), Value::F64(o.start.vertical_velocity_mps)),
+                ("xdot0".into(), Value::F64(o.start.forward_velocity_mps)),
+            ];
+            if let Some(e) = o.start.energy_j {
+                row.push(("e0".into(), Value::F64(e)));
+            }
+            match &o.metrics {
+                Ok(m) => {
+                    row.extend([
+                        ("steps".into(), Value::U32(m.steps as u32)),
+                        ("fs".into(), Value::F64(m.fs_hz)),
+                        ("v".into(), Value::F64(m.v_mps)),
+                        ("step_length".into(), Value::F64(m.step_length_m)),
+                        ("dlf1".into(), Value::F64(m.dlf[0])),
+                        ("dlf2".into(), Value::F64(m.dlf[1])),
+                        ("dlf3".into(), Value::F64(m.dlf[2])),
+                        ("dlf4".into(), Value::F64(m.dlf[3])),
+                        ("grf_max".into(), Value::F64(m.grf_max_n)),
+                        ("ds_duration".into(), Value::F64(m.ds_duration_s)),
+                        (
+                            "gait_valid".into(),
+                            Value::Bool(m.gait_valid && o.status.is_walking()),
+                        ),
+                    ]);
+                    if let Some(ph) = m.td_phase_deg {
+                        row.push(("td_phase".into(), Value::F64(ph)));
+                    }
+                }
+                Err(e) => {
+                    row.push(("gait_valid".into(), Value::Bool(false)));
+                    row.push(("gait_error".into(), Value::Str(e.clone())));
+                }
+            }
+            row
+        })
+        .collect();
+    let series = response.series.map(|mut s| {
+        append_events(&mut s, &response.events);
+        s
+    });
+    Ok(Solved {
+        metrics,
+        pedestrians: rows,
+        series,
+    })
+}
+
+fn status_name(s: &GaitStatus) -> &'static str {
+    match s {
+        GaitStatus::Walking => "walking",
+        GaitStatus::Fell { .. } => "fell",
+        GaitStatus::Backwards { .. } => "backwards",
+        GaitStatus::Stalled { .. } => "stalled",
+    }
+}
+
+/// Mark touch-downs and toe-offs in the series as 0/1 channels per pedestrian and foot event,
+/// so the long table keeps one row per sample.
+fn append_events(s: &mut Series, events: &[GaitEvent]) {
+    let Some(dt) = s.t_s.get(1).map(|t1| t1 - s.t_s[0]) else {
+        return;
+    };
+    let n = s.t_s.len();
+    let mut channels: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
+    for e in events {
+        let kind = match e.kind {
+            EventKind::TouchDown => "td",
+            EventKind::ToeOff => "to",
+        };
+        let ch = channels
+            .entry(format!("p{}_{kind}", e.pedestrian))
+            .or_insert_with(|| vec![0.0; n]);
+        let i = ((e.t_s - s.t_s[0]) / dt).round() as usize;
+        if i < n {
+            ch[i] = 1.0;
+        }
+    }
+    s.channels.extend(channels);
+}
+
+/// `a_max_<point>`, `a_rms_<point>`, `a_rms_1s_max_<point>`, `comfort_<point>` and, with UK
+/// NA factors, `uk_na_limit` and `uk_na_pass_<point>`.
+fn structure_metrics(
+    points: &[crate::structure::ResponsePoint],
+    metrics: &[crate::metrics::structural::PointMetrics],
+    uk: Option<&UkNaFactors>,
+) -> Row {
+    let mut row = Row::new();
+    if let Some(u) = uk {
+        row.push(("uk_na_limit".into(), Value::F64(u.limit_mps2())));
+    }
+    for (p, m) in points.iter().zip(metrics) {
+        row.push((format!("a_max_{}", p.name), Value::F64(m.a_max_mps2)));
+        row.push((format!("a_rms_{}", p.name), Value::F64(m.a_rms_mps2)));
+        row.push((
+            format!("a_rms_1s_max_{}", p.name),
+            Value::F64(m.a_rms_1s_max_mps2),
+        ));
+        row.push((
+            format!("comfort_{}", p.name),
+            Value::Str(m.comfort.name().into()),
+        ));
+        if let Some(u) = uk {
+            row.push((
+                format!("uk_na_pass_{}", p.name),
+                Value::Bool(u.passes(m.a_max_mps2)),
+            ));
+        }
+    }
+    row
 }

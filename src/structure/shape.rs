@@ -26,7 +26,8 @@ impl fmt::Debug for ShapeExpr {
 impl ShapeExpr {
     /// Parse `source`; the only names allowed are `x` (m) and `pi`.
     pub fn parse(source: &str) -> Result<Self, String> {
-        let flat = exmex::parse::<f64>(source).map_err(|e| format!("cannot parse expression: {e}"))?;
+        let flat =
+            exmex::parse::<f64>(source).map_err(|e| format!("cannot parse expression: {e}"))?;
         let mut slots = Vec::new();
         for name in flat.var_names() {
             match name.as_str() {
@@ -90,9 +91,10 @@ impl ModeShape {
         match self {
             ModeShape::Expr(e) => e.eval(x_m).unwrap_or(f64::NAN),
             ModeShape::Polynomial(c) => c.iter().rev().fold(0.0, |acc, &ck| acc * x_m + ck),
-            ModeShape::Sine { length_m, half_waves } => {
-                (f64::from(*half_waves) * std::f64::consts::PI * x_m / length_m).sin()
-            }
+            ModeShape::Sine {
+                length_m,
+                half_waves,
+            } => (f64::from(*half_waves) * std::f64::consts::PI * x_m / length_m).sin(),
             ModeShape::Table(points) => interpolate(points, x_m),
             ModeShape::Mirror { about_m, shape } => {
                 if x_m <= *about_m {
@@ -197,7 +199,11 @@ mod tests {
     fn aberfeldy_eq44_minimum() {
         let e = ShapeExpr::parse("0.11867 - 1845.64/(4*pi*(x-31.881)^2 + 513.413*pi)").unwrap();
         let s = ModeShape::Expr(e);
-        assert!((s.value(31.881) + 1.026).abs() < 1e-3, "{}", s.value(31.881));
+        assert!(
+            (s.value(31.881) + 1.026).abs() < 1e-3,
+            "{}",
+            s.value(31.881)
+        );
     }
 
     #[test]

@@ -3,9 +3,20 @@
 
 use super::Study;
 use super::located::StudyError;
-use super::param::{Cell, Param};
-use super::spec::{ModelSpec, ShapeSpec, StructureSpec, StudySpec, loc_of};
-use crate::structure::{ModeShape, SHAPE_DX_M, ShapeExpr};
+use super::param::{Cell, Param, Pick};
+use super::spec::{
+    CohortSpec, DlfSpec, EnergyValue, ModelSpec, PacingSpec, ScenarioSpec, ShapeSpec, SmdSpec,
+    StructureSpec, StudySpec, SurfaceSpec, loc_of,
+};
+use crate::metrics::structural::UkNaFactors;
+use crate::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement, laws};
+use crate::pedestrian::linear::{
+    Body, DlfLaw, Harmonic, LinearPedestrian, Pacing, PacingHistory, RangedSet, SmdBody, SmdLaw,
+};
+use crate::solver::bipedal::{BipedalPedestrian, InitialConditions};
+use crate::structure::{
+    Mode, ModeShape, ResponsePoint, SHAPE_DX_M, ShapeExpr, SineMotion, Structure, Surface,
+};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -227,7 +238,11 @@ fn check_references(study: &Study) -> Result<(), StudyError> {
                 )
                 .help(format!(
                     "defined structures: {}",
-                    spec.structures.keys().cloned().collect::<Vec<_>>().join(", ")
+                    spec.structures
+                        .keys()
+                        .cloned()
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 )));
         };
         if s.pedestrians.is_empty() {
@@ -242,7 +257,11 @@ fn check_references(study: &Study) -> Result<(), StudyError> {
             let key = format!("scenarios.{}.pedestrians.{i}.cohort", s.name.value);
             let Some(c) = spec.cohorts.get(&p.cohort.value) else {
                 return Err(study
-                    .error(loc_of(&p.cohort), &key, format!("no cohort named `{}`", p.cohort.value))
+                    .error(
+                        loc_of(&p.cohort),
+                        &key,
+                        format!("no cohort named `{}`", p.cohort.value),
+                    )
                     .help(format!(
                         "defined cohorts: {}",
                         spec.cohorts.keys().cloned().collect::<Vec<_>>().join(", ")
@@ -302,10 +321,14 @@ fn check_references(study: &Study) -> Result<(), StudyError> {
             }
             _ => {}
         }
-        let gait = [c.step_frequency.is_some(), c.speed.is_some(), c.step_length.is_some()]
-            .iter()
-            .filter(|b| **b)
-            .count();
+        let gait = [
+            c.step_frequency.is_some(),
+            c.speed.is_some(),
+            c.step_length.is_some(),
+        ]
+        .iter()
+        .filter(|b| **b)
+        .count();
         if gait != 2 {
             return Err(study
                 .error(
@@ -376,7 +399,10 @@ fn check_structure(study: &Study, name: &str, s: &StructureSpec) -> Result<(), S
                 return Err(study.error(
                     x.loc,
                     &format!("{key}.points.{pname}"),
-                    format!("response point at {xv} m is off the walking path [0, {}] m", lengths[0]),
+                    format!(
+                        "response point at {xv} m is off the walking path [0, {}] m",
+                        lengths[0]
+                    ),
                 ));
             }
         }
@@ -423,12 +449,17 @@ pub fn mode_shape(spec: &ShapeSpec, dir: &Path) -> Result<ModeShape, String> {
                 half_waves: s.half_waves,
             }
         }
-        ShapeSpec::Table(points) => ModeShape::Table(table_points(points.iter().map(|p| (p[0], p[1])).collect())?),
+        ShapeSpec::Table(points) => {
+            ModeShape::Table(table_points(points.iter().map(|p| (p[0], p[1])).collect())?)
+        }
         ShapeSpec::Csv(name) => {
             let file = dir.join(name);
             let mut rdr = csv::Reader::from_path(&file)
                 .map_err(|e| format!("cannot read mode shape CSV {}: {e}", file.display()))?;
-            let header = rdr.headers().map_err(|e| format!("{}: {e}", file.display()))?.clone();
+            let header = rdr
+                .headers()
+                .map_err(|e| format!("{}: {e}", file.display()))?
+                .clone();
             let col = |n: &str| header.iter().position(|h| h.trim() == n);
             let (Some(xi), Some(pi)) = (col("x"), col("phi")) else {
                 return Err(format!(
@@ -443,7 +474,14 @@ pub fn mode_shape(spec: &ShapeSpec, dir: &Path) -> Result<ModeShape, String> {
                 let num = |j: usize| {
                     rec.get(j)
                         .and_then(|v| v.trim().parse::<f64>().ok())
-                        .ok_or_else(|| format!("{}:{}: not a number in column {}", file.display(), i + 2, j + 1))
+                        .ok_or_else(|| {
+                            format!(
+                                "{}:{}: not a number in column {}",
+                                file.display(),
+                                i + 2,
+                                j + 1
+                            )
+                        })
                 };
                 pts.push((num(xi)?, num(pi)?));
             }
@@ -490,7 +528,9 @@ pub fn sample_shapes(
         let mut shapes = Vec::new();
         for (i, m) in s.modes.iter().enumerate() {
             let key = format!("structures.{name}.modes.{i}.shape");
-            let err = |msg: String| StudyError::new(study_path, loc_of(&m.shape), key.as_str(), msg).with_source(text);
+            let err = |msg: String| {
+                StudyError::new(study_path, loc_of(&m.shape), key.as_str(), msg).with_source(text)
+            };
             let shape = mode_shape(&m.shape.value, dir).map_err(err)?;
             let table = shape.tabulate(length, SHAPE_DX_M);
             if table.has_non_finite() {
@@ -502,9 +542,386 @@ pub fn sample_shapes(
                 return Err(err("the shape is zero everywhere on the path".into()));
             }
             let fixed = s.length.as_ref().and_then(|l| l.as_fixed()).is_some();
-            shapes.push(if fixed { ModeShape::Sampled(table) } else { shape });
+            shapes.push(if fixed {
+                ModeShape::Sampled(table)
+            } else {
+                shape
+            });
         }
         out.insert(name.clone(), shapes);
     }
     Ok(out)
 }
+
+/// A cohort's gait after "any two of step_frequency, speed, step_length fix the third".
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gait {
+    /// Step frequency f_s, Hz.
+    pub step_frequency_hz: f64,
+    /// Speed v, m/s.
+    pub speed_mps: f64,
+    /// Step length d_s, m.
+    pub step_length_m: f64,
+}
+
+/// A run's error: what went wrong and at which key (for the `error` column).
+pub type RunError = String;
+
+fn get(p: &Option<Param<f64>>, picks: &[Pick]) -> Option<f64> {
+    p.as_ref().map(|p| p.get(picks))
+}
+
+/// The cohort's gait in this run.
+pub fn gait(c: &CohortSpec, picks: &[Pick]) -> Result<Gait, RunError> {
+    let (f, v, d) = (
+        get(&c.step_frequency, picks),
+        get(&c.speed, picks),
+        get(&c.step_length, picks),
+    );
+    let g = match (f, v, d) {
+        (Some(f), Some(v), None) => Gait {
+            step_frequency_hz: f,
+            speed_mps: v,
+            step_length_m: v / f,
+        },
+        (Some(f), None, Some(d)) => Gait {
+            step_frequency_hz: f,
+            speed_mps: f * d,
+            step_length_m: d,
+        },
+        (None, Some(v), Some(d)) => Gait {
+            step_frequency_hz: v / d,
+            speed_mps: v,
+            step_length_m: d,
+        },
+        _ => return Err("give exactly two of step_frequency, speed, step_length".into()),
+    };
+    if [g.step_frequency_hz, g.speed_mps, g.step_length_m]
+        .iter()
+        .any(|x| !x.is_finite() || *x <= 0.0)
+    {
+        return Err(format!("gait is not positive: {g:?}"));
+    }
+    Ok(g)
+}
+
+/// A structure or surface in this run, with the UK NA factors if any.
+pub fn surface(
+    study: &Study,
+    name: &str,
+    picks: &[Pick],
+) -> Result<(Surface, Option<UkNaFactors>), RunError> {
+    let s = &study.spec.structures[name];
+    if let Some(surf) = &s.surface {
+        return Ok((
+            match &surf.value {
+                SurfaceSpec::Rigid => Surface::Rigid,
+                SurfaceSpec::Sine(m) => Surface::Prescribed(SineMotion {
+                    acceleration_mps2: m.acceleration.get(picks),
+                    frequency_hz: m.frequency.get(picks),
+                    phase_deg: m.phase.get(picks),
+                }),
+            },
+            None,
+        ));
+    }
+    let length_m = s
+        .length
+        .as_ref()
+        .map(|l| l.get(picks))
+        .ok_or("structure without length")?;
+    let shapes = &study.shapes[name];
+    let modes = s
+        .modes
+        .iter()
+        .zip(shapes)
+        .map(|(m, shape)| Mode {
+            mass_kg: m.mass.get(picks),
+            frequency_hz: m.frequency.get(picks),
+            damping_ratio: m.damping.get(picks),
+            shape: shape.clone(),
+        })
+        .collect();
+    let points = s
+        .points
+        .iter()
+        .map(|(n, x)| ResponsePoint {
+            name: n.clone(),
+            x_m: x.get(picks),
+        })
+        .collect();
+    let uk = s.uk_na.as_ref().map(|u| UkNaFactors {
+        k1: u.k1.get(picks),
+        k2: u.k2.get(picks),
+        k3: u.k3.get(picks),
+        k4: u.k4.get(picks),
+    });
+    Ok((
+        Surface::Modal(Structure {
+            length_m,
+            modes,
+            points,
+        }),
+        uk,
+    ))
+}
+
+/// The MF/SMD pedestrians of a scenario in this run.
+pub fn linear_pedestrians(
+    study: &Study,
+    scenario: &ScenarioSpec,
+    picks: &[Pick],
+) -> Result<Vec<LinearPedestrian>, RunError> {
+    scenario
+        .pedestrians
+        .iter()
+        .map(|p| {
+            let c = &study.spec.cohorts[&p.cohort.value];
+            let mass_kg = c.mass.get(picks);
+            let g = gait(c, picks)?;
+            let pacing = match &c.pacing {
+                None => Pacing::Constant {
+                    fs_hz: g.step_frequency_hz,
+                },
+                Some(ps) => {
+                    Pacing::History(PacingHistory::new(pacing_points(&ps.value, study.dir())?)?)
+                }
+            };
+            let harmonics = match c.dlf.as_ref().map(|d| &d.value) {
+                Some(DlfSpec::Values(v)) => {
+                    let dlfs: Vec<f64> = v.iter().map(|p| p.get(picks)).collect();
+                    let mut h = Harmonic::with_default_phases(&dlfs);
+                    if let Some(phases) = &c.dlf_phases {
+                        if phases.len() != h.len() {
+                            return Err(format!(
+                                "dlf_phases has {} values for {} harmonics",
+                                phases.len(),
+                                h.len()
+                            ));
+                        }
+                        for (hi, ph) in h.iter_mut().zip(phases) {
+                            hi.phase_rad = ph.get(picks).to_radians();
+                        }
+                    }
+                    h
+                }
+                Some(DlfSpec::Law(l)) => {
+                    let name = l.get(picks);
+                    let law = DlfLaw::from_name(&name).ok_or_else(|| {
+                        format!(
+                            "unknown DLF law `{name}` (known: {})",
+                            DlfLaw::ALL.map(DlfLaw::name).join(", ")
+                        )
+                    })?;
+                    law.harmonics(g.step_frequency_hz)?
+                }
+                None => return Err("no dlf".into()),
+            };
+            let body = match &c.model.value {
+                ModelSpec::MovingForce(_) => Body::Force,
+                ModelSpec::Smd(s) => Body::Smd(smd_body(s, mass_kg, g.step_frequency_hz, picks)?),
+                ModelSpec::Bipedal(_) => return Err("a bipedal cohort in a linear scenario".into()),
+            };
+            Ok(LinearPedestrian {
+                mass_kg,
+                count: p.count.get(picks),
+                enter_at_s: p.enter_at.get(picks),
+                x0_m: 0.0,
+                speed_mps: g.speed_mps,
+                pacing,
+                harmonics,
+                body,
+            })
+        })
+        .collect()
+}
+
+fn smd_body(s: &SmdSpec, mass_kg: f64, fs_hz: f64, picks: &[Pick]) -> Result<SmdBody, RunError> {
+    let explicit = (
+        get(&s.mass, picks),
+        get(&s.stiffness, picks),
+        get(&s.damping, picks),
+    );
+    match (&s.parameters, explicit) {
+        (Some(name), (None, None, None)) => {
+            let ranged = match (
+                get(&s.damping_ratio, picks),
+                get(&s.natural_frequency, picks),
+            ) {
+                (Some(d), Some(f)) => Some(RangedSet {
+                    damping_ratio: d,
+                    natural_frequency_hz: f,
+                }),
+                (None, None) => None,
+                _ => return Err("give both damping_ratio and natural_frequency".into()),
+            };
+            SmdLaw::from_name(&name.get(picks), ranged)?.body(mass_kg, fs_hz)
+        }
+        (None, (Some(m), Some(k), Some(c))) => {
+            let body = SmdBody {
+                mass_kg: m,
+                stiffness_n_per_m: k,
+                damping_n_s_per_m: c,
+            };
+            body.validate()?;
+            Ok(body)
+        }
+        _ => Err(
+            "an SMD model takes `parameters` (a named set) or all of mass, stiffness, damping"
+                .into(),
+        ),
+    }
+}
+
+fn pacing_points(p: &PacingSpec, dir: &Path) -> Result<Vec<(f64, f64)>, RunError> {
+    match p {
+        PacingSpec::History(h) => Ok(h.iter().map(|r| (r[0], r[1])).collect()),
+        PacingSpec::Csv(name) => {
+            let file = dir.join(name);
+            let mut rdr = csv::Reader::from_path(&file)
+                .map_err(|e| format!("cannot read pacing CSV {}: {e}", file.display()))?;
+            let header = rdr.headers().map_err(|e| e.to_string())?.clone();
+            let col = |n: &str| header.iter().position(|h| h.trim() == n);
+            let (Some(ti), Some(fi)) = (col("t"), col("fs")) else {
+                return Err(format!("{}: needs columns `t` and `fs`", file.display()));
+            };
+            rdr.records()
+                .enumerate()
+                .map(|(i, rec)| {
+                    let rec = rec.map_err(|e| e.to_string())?;
+                    let num = |j: usize| rec.get(j).and_then(|v| v.trim().parse::<f64>().ok());
+                    num(ti)
+                        .zip(num(fi))
+                        .ok_or_else(|| format!("{}:{}: not a number", file.display(), i + 2))
+                })
+                .collect()
+        }
+    }
+}
+
+/// The bipedal pedestrians of a scenario in this run (keys of DESIGN.md `model: bipedal:`).
+/// A `law` supplies L_p, k_leg, ξ and θ0 from mass, height and speed (Tables 14–16); keys
+/// written next to it override the law's values. Law validity warnings are returned.
+pub fn bipedal_pedestrians(
+    study: &Study,
+    scenario: &ScenarioSpec,
+    picks: &[Pick],
+) -> Result<(Vec<BipedalPedestrian>, Vec<String>), RunError> {
+    let mut warnings = Vec::new();
+    let mut out = Vec::new();
+    for p in &scenario.pedestrians {
+        let c = &study.spec.cohorts[&p.cohort.value];
+        let ModelSpec::Bipedal(b) = &c.model.value else {
+            return Err("an MF/SMD cohort in a bipedal scenario".into());
+        };
+        let mass_kg = c.mass.get(picks);
+        let g = gait(c, picks)?;
+        let law = match &b.law {
+            Some(name) => {
+                let law = laws::Law::from_name(&name.get(picks))?;
+                let height_m =
+                    get(&c.height, picks).ok_or("a bipedal law needs the cohort's `height`")?;
+                let inputs = laws::LawInputs {
+                    mass_kg,
+                    height_m,
+                    speed_mps: g.speed_mps,
+                    step_frequency_hz: g.step_frequency_hz,
+                    dlf1: None,
+                };
+                let values = laws::evaluate(law, &inputs)?;
+                warnings.extend(values.warnings.iter().cloned());
+                Some(values)
+            }
+            None => None,
+        };
+        let need = |v: Option<f64>, from_law: Option<f64>, key: &str| {
+            v.or(from_law)
+                .ok_or_else(|| format!("bipedal model needs `{key}` (or a `law`)"))
+        };
+        let converge = match b
+            .initial_conditions
+            .as_ref()
+            .map(|p| p.get(picks))
+            .as_deref()
+        {
+            None | Some("given") => false,
+            Some("converge") => true,
+            Some(other) => {
+                return Err(format!(
+                    "initial_conditions must be `given` or `converge`, not `{other}`"
+                ));
+            }
+        };
+        let dof = match b.dof.get(picks) {
+            1 => Dof::One,
+            2 => Dof::Two,
+            n => return Err(format!("dof must be 1 or 2, not {n}")),
+        };
+        let params = BipedalParams {
+            mass_kg,
+            dof,
+            rest_length_m: need(
+                get(&b.rest_length, picks),
+                law.as_ref().map(|l| l.rest_length_m),
+                "rest_length",
+            )?,
+            leg_stiffness_n_per_m: need(
+                get(&b.leg_stiffness, picks),
+                law.as_ref().map(|l| l.leg_stiffness_n_per_m),
+                "leg_stiffness",
+            )?,
+            damping_ratio: need(
+                get(&b.damping_ratio, picks),
+                law.as_ref().and_then(|l| l.damping_ratio),
+                "damping_ratio",
+            )?,
+            attack_angle_deg: need(
+                get(&b.attack_angle, picks),
+                law.as_ref().map(|l| l.attack_angle_deg),
+                "attack_angle",
+            )?,
+            vertical_velocity_mps: match get(&b.vertical_velocity, picks) {
+                Some(v) => v,
+                None if converge => CONVERGE_START_ZDOT_MPS,
+                None => return Err(
+                    "bipedal model needs `vertical_velocity` (or `initial_conditions: converge`)"
+                        .into(),
+                ),
+            },
+            forward_velocity_mps: match dof {
+                Dof::One => g.speed_mps,
+                Dof::Two => get(&b.forward_velocity, picks).unwrap_or(g.speed_mps),
+            },
+            step_length_m: g.step_length_m,
+            energy: match b.energy.as_ref().map(|e| e.get(picks)) {
+                None | Some(EnergyValue::Initial) => Energy::Initial,
+                Some(EnergyValue::Joules(j)) => Energy::Joules(j),
+            },
+            foot_placement: match b.foot_placement.as_ref().map(|f| f.get(picks)).as_deref() {
+                None | Some("fixed_step_length") => FootPlacement::FixedStepLength,
+                Some("fixed_attack_angle") => FootPlacement::FixedAttackAngle,
+                Some(other) => {
+                    return Err(format!(
+                        "foot_placement must be fixed_step_length or fixed_attack_angle, not `{other}`"
+                    ));
+                }
+            },
+        };
+        params.validate()?;
+        out.push(BipedalPedestrian {
+            params,
+            x0_m: 0.0,
+            entry_time_s: p.enter_at.get(picks),
+            initial: if converge {
+                InitialConditions::Converged
+            } else {
+                InitialConditions::Given
+            },
+        });
+    }
+    Ok((out, warnings))
+}
+
+/// Start guess of ż0 for `initial_conditions: converge` when none is given, m/s (typical of
+/// Tables A.4 and 42).
+const CONVERGE_START_ZDOT_MPS: f64 = -0.2;

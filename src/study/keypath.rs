@@ -8,8 +8,14 @@ pub fn key_path_at(text: &str, line: usize, column: usize) -> String {
     if line == 0 || line > lines.len() {
         return String::new();
     }
-    let prefix: String = lines[line - 1].chars().take(column.saturating_sub(1)).collect();
-    let rest: String = lines[line - 1].chars().skip(column.saturating_sub(1)).collect();
+    let prefix: String = lines[line - 1]
+        .chars()
+        .take(column.saturating_sub(1))
+        .collect();
+    let rest: String = lines[line - 1]
+        .chars()
+        .skip(column.saturating_sub(1))
+        .collect();
     let mut keys = flow_keys(&prefix);
     keys.extend(key_at(rest.trim_start_matches("- ")));
     let mut idx = line - 1;
@@ -28,7 +34,8 @@ pub fn key_path_at(text: &str, line: usize, column: usize) -> String {
         }
         let parent = (0..idx).rev().find(|&j| {
             let l = lines[j];
-            !is_blank(l) && (indentation(l) < ind || (is_item && indentation(l) == ind && !is_item_line(l)))
+            !is_blank(l)
+                && (indentation(l) < ind || (is_item && indentation(l) == ind && !is_item_line(l)))
         });
         let Some(j) = parent else { break };
         if !is_item_line(lines[j])
@@ -82,7 +89,11 @@ fn flow_keys(prefix: &str) -> Vec<String> {
                 }
             }
             ':' => {
-                let k = token.trim().trim_start_matches("- ").trim_matches('"').to_string();
+                let k = token
+                    .trim()
+                    .trim_start_matches("- ")
+                    .trim_matches('"')
+                    .to_string();
                 if !k.is_empty()
                     && let Some(Open::Map(slot)) = stack.last_mut()
                 {
@@ -114,7 +125,10 @@ fn flow_keys(prefix: &str) -> Vec<String> {
 fn key_at(rest: &str) -> Option<String> {
     let end = rest.find(':')?;
     let k = &rest[..end];
-    (!k.is_empty() && k.chars().all(|c| c.is_alphanumeric() || c == '_' || c == '-')).then(|| k.to_string())
+    (!k.is_empty()
+        && k.chars()
+            .all(|c| c.is_alphanumeric() || c == '_' || c == '-'))
+    .then(|| k.to_string())
 }
 
 #[cfg(test)]
@@ -128,7 +142,10 @@ mod tests {
         assert_eq!(key_path_at(TEXT, 4, 11), "cohorts.tsp2.mass");
         assert_eq!(key_path_at(TEXT, 6, 38), "cohorts.tsp2.model.smd.mas");
         assert_eq!(key_path_at(TEXT, 4, 5), "cohorts.tsp2.mass");
-        assert_eq!(key_path_at("a: [{ b: 1 }, { c: [1, 2] }]\n", 1, 25), "a.1.c.1");
+        assert_eq!(
+            key_path_at("a: [{ b: 1 }, { c: [1, 2] }]\n", 1, 25),
+            "a.1.c.1"
+        );
         assert_eq!(key_path_at(TEXT, 11, 16), "scenarios.1.structure");
         assert_eq!(key_path_at(TEXT, 9, 16), "scenarios.0.structure");
     }

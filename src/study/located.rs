@@ -67,7 +67,10 @@ impl StudyError {
     /// Attach the source line from `text` (the file's contents).
     pub fn with_source(mut self, text: &str) -> Self {
         if self.loc.line > 0 {
-            self.extra.snippet = text.lines().nth(self.loc.line as usize - 1).map(str::to_string);
+            self.extra.snippet = text
+                .lines()
+                .nth(self.loc.line as usize - 1)
+                .map(str::to_string);
         }
         self
     }
@@ -77,7 +80,13 @@ impl fmt::Display for StudyError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(f, "error: {}", self.message)?;
         if self.loc.line > 0 {
-            writeln!(f, "  --> {}:{}:{}", self.file.display(), self.loc.line, self.loc.column)?;
+            writeln!(
+                f,
+                "  --> {}:{}:{}",
+                self.file.display(),
+                self.loc.line,
+                self.loc.column
+            )?;
         } else {
             writeln!(f, "  --> {}", self.file.display())?;
         }

@@ -114,16 +114,25 @@ pub struct Study {
 impl Study {
     /// Read, parse and validate a study file.
     pub fn load(path: &Path) -> Result<Study, StudyError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| StudyError::new(path, Loc::default(), "", format!("cannot read study file: {e}")))?;
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            StudyError::new(
+                path,
+                Loc::default(),
+                "",
+                format!("cannot read study file: {e}"),
+            )
+        })?;
         Study::from_text(path, text)
     }
 
     /// Parse and validate study text (`path` names it in errors and anchors relative files).
     pub fn from_text(path: &Path, text: String) -> Result<Study, StudyError> {
-        let mut spec: StudySpec = serde_saphyr::from_str(&text).map_err(|e| parse_error(path, &text, &e))?;
+        let mut spec: StudySpec =
+            serde_saphyr::from_str(&text).map_err(|e| parse_error(path, &text, &e))?;
         let hash = format!("{:x}", Sha256::digest(text.as_bytes()));
-        let err = |loc: Loc, key: &str, msg: String| StudyError::new(path, loc, key, msg).with_source(&text);
+        let err = |loc: Loc, key: &str, msg: String| {
+            StudyError::new(path, loc, key, msg).with_source(&text)
+        };
 
         // Record every param's path, then turn case columns into case params.
         spec.visit("", &mut |_| {});
@@ -168,8 +177,16 @@ impl Study {
                 format!("structures.{}.", s.structure.value),
                 format!("scenarios.{name}."),
             ];
-            prefixes.extend(s.pedestrians.iter().map(|p| format!("cohorts.{}.", p.cohort.value)));
-            let relevant = |i: &usize| prefixes.iter().any(|pre| slots[*i].path.starts_with(pre.as_str()));
+            prefixes.extend(
+                s.pedestrians
+                    .iter()
+                    .map(|p| format!("cohorts.{}.", p.cohort.value)),
+            );
+            let relevant = |i: &usize| {
+                prefixes
+                    .iter()
+                    .any(|pre| slots[*i].path.starts_with(pre.as_str()))
+            };
             let ids: Vec<usize> = (0..slots.len()).filter(relevant).collect();
             let axes: Vec<usize> = ids
                 .iter()
@@ -179,10 +196,20 @@ impl Study {
             let random: Vec<usize> = ids
                 .iter()
                 .copied()
-                .filter(|&i| matches!(slots[i].variation, Variation::Random(_) | Variation::Choice(..)))
+                .filter(|&i| {
+                    matches!(
+                        slots[i].variation,
+                        Variation::Random(_) | Variation::Choice(..)
+                    )
+                })
                 .collect();
-            let uses_cases = ids.iter().any(|&i| matches!(slots[i].variation, Variation::Case(_)));
-            let grid: u64 = axes.iter().map(|&i| grid_len(&slots[i].variation) as u64).product();
+            let uses_cases = ids
+                .iter()
+                .any(|&i| matches!(slots[i].variation, Variation::Case(_)));
+            let grid: u64 = axes
+                .iter()
+                .map(|&i| grid_len(&slots[i].variation) as u64)
+                .product();
             let n_cases = if uses_cases {
                 cases.as_ref().map_or(1, |c| c.labels.len() as u64)
             } else {
@@ -253,11 +280,17 @@ impl Study {
             picks[a] = Pick::Index(i);
         }
         for &a in &plan.axes {
-            let Pick::Index(i) = picks[a] else { unreachable!() };
+            let Pick::Index(i) = picks[a] else {
+                unreachable!()
+            };
             key.update([0u8]);
             key.update(self.slots[a].path.as_bytes());
             key.update([1u8]);
-            key.update(grid_cell(&self.slots[a].variation, i).to_string().as_bytes());
+            key.update(
+                grid_cell(&self.slots[a].variation, i)
+                    .to_string()
+                    .as_bytes(),
+            );
         }
         let case = plan.uses_cases.then_some(rest as usize);
         if let (Some(c), Some(cases)) = (case, &self.cases) {
@@ -305,7 +338,10 @@ impl Study {
                 continue;
             }
             let cell = match (&s.variation, run.picks[i]) {
-                (Variation::Grid(v) | Variation::Case(v) | Variation::Choice(v, _), Pick::Index(k)) => v[k].clone(),
+                (
+                    Variation::Grid(v) | Variation::Case(v) | Variation::Choice(v, _),
+                    Pick::Index(k),
+                ) => v[k].clone(),
                 (_, Pick::Num(x)) => Cell::Num(x),
                 _ => continue,
             };
@@ -382,8 +418,13 @@ fn load_cases(path: &Path, text: &str, spec: &mut StudySpec) -> Result<Option<Ca
         rows.push((r.value.values.clone(), spec::loc_of(r)));
     }
     if let Some(csv_name) = &cases.csv {
-        let file = path.parent().unwrap_or(Path::new(".")).join(&csv_name.value);
-        let cerr = |line: u32, msg: String| StudyError::new(&file, Loc { line, column: 1 }, "cases.csv", msg);
+        let file = path
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join(&csv_name.value);
+        let cerr = |line: u32, msg: String| {
+            StudyError::new(&file, Loc { line, column: 1 }, "cases.csv", msg)
+        };
         let mut rdr = csv::Reader::from_path(&file).map_err(|e| {
             StudyError::new(
                 path,
@@ -417,7 +458,9 @@ fn load_cases(path: &Path, text: &str, spec: &mut StudySpec) -> Result<Option<Ca
         for (i, rec) in rdr.records().enumerate() {
             let line = i as u32 + 2;
             let rec = rec.map_err(|e| cerr(line, e.to_string()))?;
-            labels.push(label_col.map_or_else(|| i.to_string(), |c| rec.get(c).unwrap_or("").to_string()));
+            labels.push(
+                label_col.map_or_else(|| i.to_string(), |c| rec.get(c).unwrap_or("").to_string()),
+            );
             let vals = rec
                 .iter()
                 .enumerate()
@@ -432,7 +475,9 @@ fn load_cases(path: &Path, text: &str, spec: &mut StudySpec) -> Result<Option<Ca
         }
     }
     if rows.is_empty() {
-        return Err(StudyError::new(path, Loc::default(), "cases", "`cases` has no rows").with_source(text));
+        return Err(
+            StudyError::new(path, Loc::default(), "cases", "`cases` has no rows").with_source(text),
+        );
     }
     for (vals, loc) in &rows {
         if vals.len() != columns.len() {
@@ -440,7 +485,11 @@ fn load_cases(path: &Path, text: &str, spec: &mut StudySpec) -> Result<Option<Ca
                 path,
                 *loc,
                 "cases.rows",
-                format!("row has {} values but there are {} columns", vals.len(), columns.len()),
+                format!(
+                    "row has {} values but there are {} columns",
+                    vals.len(),
+                    columns.len()
+                ),
             )
             .with_source(text));
         }

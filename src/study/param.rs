@@ -67,7 +67,12 @@ pub enum Dist {
     /// Log-normal given by the mean and sd of the variable itself.
     LogNormal { mean: f64, sd: f64 },
     /// Normal restricted to [min, max] by rejection.
-    TruncatedNormal { mean: f64, sd: f64, min: f64, max: f64 },
+    TruncatedNormal {
+        mean: f64,
+        sd: f64,
+        min: f64,
+        max: f64,
+    },
 }
 
 impl Dist {
@@ -76,7 +81,9 @@ impl Dist {
             Dist::Uniform { low, high } => low < high,
             Dist::Normal { sd, .. } => sd >= 0.0,
             Dist::LogNormal { mean, sd } => mean > 0.0 && sd >= 0.0,
-            Dist::TruncatedNormal { sd, min, max, mean } => sd > 0.0 && min < max && mean.is_finite(),
+            Dist::TruncatedNormal { sd, min, max, mean } => {
+                sd > 0.0 && min < max && mean.is_finite()
+            }
         };
         if ok {
             Ok(())
@@ -85,7 +92,9 @@ impl Dist {
                 Dist::Uniform { .. } => "uniform needs [low, high] with low < high".into(),
                 Dist::Normal { .. } => "normal needs sd >= 0".into(),
                 Dist::LogNormal { .. } => "lognormal needs mean > 0 and sd >= 0".into(),
-                Dist::TruncatedNormal { .. } => "truncated_normal needs sd > 0 and min < max".into(),
+                Dist::TruncatedNormal { .. } => {
+                    "truncated_normal needs sd > 0 and min < max".into()
+                }
             })
         }
     }
@@ -120,7 +129,10 @@ pub enum Kind<T> {
     /// A draw per Monte Carlo sample from a numeric distribution.
     Random(Dist),
     /// A draw per Monte Carlo sample from listed values, with optional weights.
-    Choice { values: Vec<T>, weights: Option<Vec<f64>> },
+    Choice {
+        values: Vec<T>,
+        weights: Option<Vec<f64>>,
+    },
     /// Set row by row by `cases:` (one value per case row).
     Case(Vec<T>),
 }
@@ -182,8 +194,13 @@ impl<T: ParamValue> Param<T> {
         let pick = picks.get(self.slot).copied();
         match (&self.kind, pick) {
             (Kind::Fixed(v), _) => v.clone(),
-            (Kind::Grid(v) | Kind::Case(v) | Kind::Choice { values: v, .. }, Some(Pick::Index(i))) => v[i].clone(),
-            (Kind::Random(_), Some(Pick::Num(x))) => T::from_f64(x).expect("random params are numeric"),
+            (
+                Kind::Grid(v) | Kind::Case(v) | Kind::Choice { values: v, .. },
+                Some(Pick::Index(i)),
+            ) => v[i].clone(),
+            (Kind::Random(_), Some(Pick::Num(x))) => {
+                T::from_f64(x).expect("random params are numeric")
+            }
             (kind, pick) => unreachable!("param {} ({kind:?}) has no pick ({pick:?})", self.path),
         }
     }
@@ -200,10 +217,13 @@ impl<T: ParamValue + schemars::JsonSchema> schemars::JsonSchema for Param<T> {
         let mean_sd = serde_json::json!({ "type": "object", "properties": { "mean": { "type": "number" }, "sd": { "type": "number" } }, "required": ["mean", "sd"], "additionalProperties": false });
         let truncated = serde_json::json!({ "type": "object", "properties": { "mean": { "type": "number" }, "sd": { "type": "number" }, "min": { "type": "number" }, "max": { "type": "number" } }, "required": ["mean", "sd", "min", "max"], "additionalProperties": false });
         let pair = serde_json::json!({ "type": "array", "items": { "type": "number" }, "minItems": 2, "maxItems": 2 });
-        let triple =
-            serde_json::json!({ "type": "array", "items": { "type": "number" }, "minItems": 3, "maxItems": 3 });
+        let triple = serde_json::json!({ "type": "array", "items": { "type": "number" }, "minItems": 3, "maxItems": 3 });
         let weighted = serde_json::json!({ "anyOf": [list.clone(), { "type": "object", "properties": { "values": list.clone(), "weights": { "type": "array", "items": { "type": "number" } } }, "required": ["values", "weights"], "additionalProperties": false }] });
-        let mut forms = vec![value.to_value(), one("grid", list.to_value()), one("choice", weighted)];
+        let mut forms = vec![
+            value.to_value(),
+            one("grid", list.to_value()),
+            one("choice", weighted),
+        ];
         if T::from_f64(0.0).is_some() {
             forms.extend([
                 one("linspace", triple),
@@ -328,14 +348,22 @@ impl<'de, T: ParamValue> Visitor<'de> for KindVisitor<T> {
                 numeric("linspace")?;
                 let (a, b, n): (f64, f64, u32) = map.next_value()?;
                 if n < 1 {
-                    return Err(de::Error::custom("linspace needs [start, stop, count] with count >= 1"));
+                    return Err(de::Error::custom(
+                        "linspace needs [start, stop, count] with count >= 1",
+                    ));
                 }
-                let step = if n > 1 { (b - a) / f64::from(n - 1) } else { 0.0 };
+                let step = if n > 1 {
+                    (b - a) / f64::from(n - 1)
+                } else {
+                    0.0
+                };
                 let values = (0..n)
                     .map(|i| T::from_f64(a + step * f64::from(i)))
                     .collect::<Option<Vec<T>>>()
                     .ok_or_else(|| {
-                        de::Error::custom("linspace values do not fit this parameter (whole numbers needed?)")
+                        de::Error::custom(
+                            "linspace values do not fit this parameter (whole numbers needed?)",
+                        )
                     })?;
                 Kind::Grid(values)
             }
@@ -362,7 +390,10 @@ impl<'de, T: ParamValue> Visitor<'de> for KindVisitor<T> {
             "choice" => {
                 let w: WeightedOrPlain<T> = map.next_value()?;
                 match w {
-                    WeightedOrPlain::Plain(values) => Kind::Choice { values, weights: None },
+                    WeightedOrPlain::Plain(values) => Kind::Choice {
+                        values,
+                        weights: None,
+                    },
                     WeightedOrPlain::Weighted(WeightedChoice { values, weights }) => {
                         if weights.len() != values.len()
                             || weights.iter().any(|w| w.is_nan() || *w < 0.0)
@@ -414,7 +445,8 @@ impl<'de, T: ParamValue> Deserialize<'de> for WeightedOrPlain<T> {
                 f.write_str("a list of values, or { values: [...], weights: [...] }")
             }
             fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {
-                Vec::<T>::deserialize(de::value::SeqAccessDeserializer::new(seq)).map(WeightedOrPlain::Plain)
+                Vec::<T>::deserialize(de::value::SeqAccessDeserializer::new(seq))
+                    .map(WeightedOrPlain::Plain)
             }
             fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
                 WeightedChoice::<T>::deserialize(de::value::MapAccessDeserializer::new(map))

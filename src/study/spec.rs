@@ -510,7 +510,11 @@ pub struct MonteCarloSpec {
 impl Default for MonteCarloSpec {
     fn default() -> Self {
         MonteCarloSpec {
-            samples: Spanned::new(1, serde_saphyr::Location::UNKNOWN, serde_saphyr::Location::UNKNOWN),
+            samples: Spanned::new(
+                1,
+                serde_saphyr::Location::UNKNOWN,
+                serde_saphyr::Location::UNKNOWN,
+            ),
         }
     }
 }

@@ -58,7 +58,10 @@ impl<T: ParamValue> Slot for Param<T> {
         }
     }
     fn cells(&self) -> Vec<Cell> {
-        self.listed_values().into_iter().map(ParamValue::cell).collect()
+        self.listed_values()
+            .into_iter()
+            .map(ParamValue::cell)
+            .collect()
     }
     fn set_slot(&mut self, slot: usize) {
         self.slot = slot;

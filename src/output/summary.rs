@@ -1,0 +1,168 @@
+//! `summary.parquet`: per scenario × grid point × case, the distribution of every numeric
+//! metric over its Monte Carlo samples, in long form (one row per group and metric).
+//! Runs arrive in run order, where a group's samples are consecutive; the reduction is
+//! sequential, so the summary is bit-identical at any thread count or shard count.
+
+use super::table::{Row, Table, Value};
+
+/// Table 6 bounds (Sétra/HiVoSS comfort levels) used for exceedance probabilities of
+/// peak accelerations, m/s².
+pub const COMFORT_LIMITS_MPS2: [(&str, f64); 3] = [
+    ("p_exceed_0_5", 0.5),
+    ("p_exceed_1_0", 1.0),
+    ("p_exceed_2_5", 2.5),
+];
+
+/// Quantile by linear interpolation between order statistics (type 7, numpy's default).
+pub fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let h = (sorted.len() - 1) as f64 * q;
+    let lo = h.floor() as usize;
+    let hi = h.ceil() as usize;
+    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+}
+
+/// Streaming summary: push run rows in run order with their group key, then `finish`.
+#[derive(Debug)]
+pub struct SummaryBuilder {
+    metrics: Vec<String>,
+    key: Option<Row>,
+    values: Vec<Vec<f64>>,
+    uk_limits: Vec<Option<f64>>,
+    runs: u64,
+    failed: u64,
+    out: Table,
+}
+
+impl SummaryBuilder {
+    /// Summarise the columns `metrics` (numeric, e.g. `a_max_midspan`).
+    pub fn new(metrics: Vec<String>) -> Self {
+        let n = metrics.len();
+        SummaryBuilder {
+            metrics,
+            key: None,
+            values: vec![Vec::new(); n],
+            uk_limits: Vec::new(),
+            runs: 0,
+            failed: 0,
+            out: Table::default(),
+        }
+    }
+
+    /// Add one run row belonging to group `key` (scenario, case, grid coordinates).
+    pub fn push(&mut self, key: Row, row: &Row) {
+        if self.key.as_ref() != Some(&key) {
+            self.flush();
+            self.key = Some(key);
+        }
+        let get = |name: &str| row.iter().find(|(n, _)| n == name).map(|(_, v)| v);
+        self.runs += 1;
+        if !matches!(get("status"), Some(Value::Str(s)) if s == "ok") {
+            self.failed += 1;
+        }
+        for (m, vals) in self.metrics.iter().zip(self.values.iter_mut()) {
+            if let Some(v) = get(m).and_then(Value::as_f64) {
+                vals.push(v);
+            }
+        }
+        self.uk_limits
+            .push(get("uk_na_limit").and_then(Value::as_f64));
+    }
+
+    fn flush(&mut self) {
+        let Some(key) = self.key.take() else { return };
+        for (m, values) in self.metrics.iter().zip(self.values.iter_mut()) {
+            if values.is_empty() {
+                continue;
+            }
+            let n = values.len() as f64;
+            let mean = values.iter().sum::<f64>() / n;
+            let var = if values.len() > 1 {
+                values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)
+            } else {
+                0.0
+            };
+            let mut row = key.clone();
+            row.push(("metric".into(), Value::Str(m.clone())));
+            row.push(("count".into(), Value::U64(values.len() as u64)));
+            row.push(("runs".into(), Value::U64(self.runs)));
+            row.push(("failed".into(), Value::U64(self.failed)));
+            let exceed = |limit: f64| values.iter().filter(|v| **v > limit).count() as f64 / n;
+            let mut exceedances: Row = Vec::new();
+            if m.starts_with("a_max_") {
+                for (name, limit) in COMFORT_LIMITS_MPS2 {
+                    exceedances.push((name.into(), Value::F64(exceed(limit))));
+                }
+                if let Some(l) = self.uk_limits.iter().flatten().next() {
+                    exceedances.push(("p_exceed_uk_na".into(), Value::F64(exceed(*l))));
+                }
+            }
+            values.sort_by(f64::total_cmp);
+            row.extend([
+                ("mean".into(), Value::F64(mean)),
+                ("std".into(), Value::F64(var.sqrt())),
+                ("min".into(), Value::F64(quantile(values, 0.0))),
+                ("p05".into(), Value::F64(quantile(values, 0.05))),
+                ("p50".into(), Value::F64(quantile(values, 0.5))),
+                ("p95".into(), Value::F64(quantile(values, 0.95))),
+                ("max".into(), Value::F64(quantile(values, 1.0))),
+            ]);
+            row.extend(exceedances);
+            self.out.push(row);
+            values.clear();
+        }
+        self.uk_limits.clear();
+        self.runs = 0;
+        self.failed = 0;
+    }
+
+    /// The summary table.
+    pub fn finish(mut self) -> Table {
+        self.flush();
+        self.out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// numpy.quantile([1, 2, 3, 4], [0.05, 0.5, 0.95]) = [1.15, 2.5, 3.85].
+    #[test]
+    fn quantiles_match_numpy_linear() {
+        let s = [1.0, 2.0, 3.0, 4.0];
+        assert!((quantile(&s, 0.05) - 1.15).abs() < 1e-12);
+        assert!((quantile(&s, 0.5) - 2.5).abs() < 1e-12);
+        assert!((quantile(&s, 0.95) - 3.85).abs() < 1e-12);
+    }
+
+    #[test]
+    fn groups_are_consecutive_rows_with_equal_keys() {
+        let mut b = SummaryBuilder::new(vec!["a_max_p".into()]);
+        let key = |g: f64| {
+            vec![
+                ("scenario".to_string(), Value::Str("s".into())),
+                ("x".to_string(), Value::F64(g)),
+            ]
+        };
+        let row = |a: f64| {
+            vec![
+                ("status".to_string(), Value::Str("ok".into())),
+                ("a_max_p".to_string(), Value::F64(a)),
+            ]
+        };
+        for a in [0.2, 0.6, 1.2] {
+            b.push(key(1.0), &row(a));
+        }
+        b.push(key(2.0), &row(3.0));
+        let t = b.finish();
+        assert_eq!(t.len(), 2);
+        let mean = t.column("mean").unwrap();
+        assert_eq!(mean[0], Some(Value::F64((0.2 + 0.6 + 1.2) / 3.0)));
+        let p = t.column("p_exceed_0_5").unwrap();
+        assert_eq!(p[0], Some(Value::F64(2.0 / 3.0)));
+        assert_eq!(p[1], Some(Value::F64(1.0)));
+    }
+}
