@@ -1,0 +1,287 @@
+//! BM1/BM2 on rigid ground against Tables A.4 and 42, plus energy and time-step checks.
+
+mod bipedal_common;
+
+use bipedal_common::*;
+use stride::metrics::gait::GaitMetrics;
+use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};
+use stride::solver::bipedal::{
+    BipedalPedestrian, GaitSettings, InitialConditions, converge_start, simulate,
+};
+use stride::structure::Surface;
+
+fn walk(
+    params: BipedalParams,
+    initial: InitialConditions,
+    dt_s: f64,
+    duration_s: f64,
+) -> GaitMetrics {
+    let settings = GaitSettings {
+        dt_s,
+        duration_s: Some(duration_s),
+        ..GaitSettings::default()
+    };
+    let ped = BipedalPedestrian {
+        params,
+        x0_m: 0.0,
+        entry_time_s: 0.0,
+        initial,
+    };
+    let r = simulate(&Surface::Rigid, &[ped], &settings, false).expect("valid run");
+    r.pedestrians[0].metrics.clone().expect("steady gait")
+}
+
+/// Table A.4 (TS1, 71.7 kg), BM1 with d_s = v / f_s and the tabulated v, ξ, θ0, ż0, L_p, k_leg:
+/// |DLF1 − target| ≤ 0.02 on ≥ 32 of 34 rows; single-foot max force within 3 % on ≥ 30 rows.
+#[test]
+fn table_a4_bm1() {
+    let rows = read_table("tableA4_ts1_calibrated.csv");
+    let (mut dlf_ok, mut force_ok) = (0, 0);
+    for row in &rows {
+        let m = walk(
+            table_a4_params(row, Dof::One),
+            InitialConditions::Given,
+            1e-3,
+            20.0,
+        );
+        let (dlf_target, force_target) = (num(row, "target_dlf1"), num(row, "bm1_max_force_n"));
+        let force_err = m.grf_max_n / force_target - 1.0;
+        dlf_ok += usize::from((m.dlf[0] - dlf_target).abs() <= 0.02);
+        force_ok += usize::from(force_err.abs() <= 0.03);
+        println!(
+            "A.4 BM1 {:10} fs {:.3} (target {:.2})  DLF1 {:.3} (target {:.2})  max force {:6.1} N ({:+.1} %)  valid {}",
+            label(row),
+            m.fs_hz,
+            num(row, "target_fs_hz"),
+            m.dlf[0],
+            dlf_target,
+            m.grf_max_n,
+            100.0 * force_err,
+            m.gait_valid
+        );
+    }
+    println!("DLF1 within 0.02: {dlf_ok}/34, max force within 3 %: {force_ok}/34");
+    assert_eq!(rows.len(), 34);
+    assert!(dlf_ok >= 32, "DLF1 within 0.02 on {dlf_ok}/34 rows");
+    assert!(force_ok >= 30, "max force within 3 % on {force_ok}/34 rows");
+}
+
+/// Table A.4 BM2 columns, E0 = initial energy (MODELS.md): f_s within 0.04 Hz and DLF1 within
+/// 0.02 on ≥ 29 of 34 rows. The printed E0 column is run too and reported (not asserted).
+#[test]
+fn table_a4_bm2() {
+    let rows = read_table("tableA4_ts1_calibrated.csv");
+    let (mut ok, mut printed_ok, mut printed_ran) = (0, 0, 0);
+    for row in &rows {
+        let params = table_a4_params(row, Dof::Two);
+        let m = walk(params, InitialConditions::Given, 1e-3, 20.0);
+        let (fs, dlf) = (num(row, "target_fs_hz"), num(row, "target_dlf1"));
+        let hit = |m: &GaitMetrics| (m.fs_hz - fs).abs() <= 0.04 && (m.dlf[0] - dlf).abs() <= 0.02;
+        ok += usize::from(hit(&m));
+        let printed = BipedalParams {
+            energy: Energy::Joules(num(row, "bm2_e0_j")),
+            ..params
+        };
+        let settings = GaitSettings {
+            duration_s: Some(20.0),
+            ..GaitSettings::default()
+        };
+        let ped = BipedalPedestrian {
+            params: printed,
+            x0_m: 0.0,
+            entry_time_s: 0.0,
+            initial: InitialConditions::Given,
+        };
+        let r = simulate(&Surface::Rigid, &[ped], &settings, false).expect("valid run");
+        let printed_text = match &r.pedestrians[0].metrics {
+            Ok(p) => {
+                printed_ran += 1;
+                printed_ok += usize::from(hit(p));
+                format!("fs {:.3} DLF1 {:.3}", p.fs_hz, p.dlf[0])
+            }
+            Err(e) => e.clone(),
+        };
+        println!(
+            "A.4 BM2 {:10} E0 initial {:.2} J: fs {:.3} (target {fs:.2}) DLF1 {:.3} (target {dlf:.2}) {} | printed E0 {:.2} J: {printed_text}",
+            label(row),
+            r.pedestrians[0].start.energy_j.unwrap_or(f64::NAN),
+            m.fs_hz,
+            m.dlf[0],
+            if hit(&m) { "ok" } else { "MISS" },
+            num(row, "bm2_e0_j"),
+        );
+    }
+    println!(
+        "E0 initial: {ok}/34 rows hit; printed E0: {printed_ok}/34 hit ({printed_ran} walked)"
+    );
+    assert!(ok >= 29, "BM2 hits f_s and DLF1 on {ok}/34 rows");
+}
+
+/// Table 42 set 3 parameters (80 kg), starting from the Ruiz 2022 law's θ0 and ż0 at
+/// h = 1.75 m, v = 1.06 m/s.
+fn table42_set3() -> BipedalParams {
+    BipedalParams {
+        mass_kg: 80.0,
+        dof: Dof::One,
+        rest_length_m: 1.17,
+        leg_stiffness_n_per_m: 15_600.0,
+        damping_ratio: 0.03,
+        attack_angle_deg: 71.51,
+        vertical_velocity_mps: -0.188,
+        forward_velocity_mps: 1.06,
+        step_length_m: 0.68,
+        energy: Energy::Initial,
+        foot_placement: FootPlacement::FixedStepLength,
+    }
+}
+
+/// Table 42 set 3: DLF1 0.24 ± 0.01, converged θ0 68.78° ± 0.3°, ż0 −0.24 (MODELS.md −0.244).
+#[test]
+fn table42_set3_converged() {
+    let settings = GaitSettings {
+        duration_s: Some(20.0),
+        ..GaitSettings::default()
+    };
+    let start = converge_start(&table42_set3(), &settings).expect("converges");
+    println!("Table 42 set 3 converged start: {start:?}");
+    assert!(
+        (start.attack_angle_deg - 68.78).abs() <= 0.3,
+        "θ0 {}",
+        start.attack_angle_deg
+    );
+    assert!(
+        (start.vertical_velocity_mps + 0.244).abs() <= 0.01,
+        "ż0 {}",
+        start.vertical_velocity_mps
+    );
+    let m = walk(table42_set3(), InitialConditions::Converged, 1e-3, 20.0);
+    println!(
+        "Table 42 set 3: fs {:.3} v {:.3} DLF1 {:.3}",
+        m.fs_hz, m.v_mps, m.dlf[0]
+    );
+    assert!((m.dlf[0] - 0.24).abs() <= 0.01, "DLF1 {}", m.dlf[0]);
+    assert!((m.fs_hz - 1.56).abs() <= 0.005 && (m.v_mps - 1.06).abs() <= 1e-9);
+}
+
+/// Events are located inside the step: DLF1 changes < 0.005 between dt 1e-3 and 1e-4
+/// (Table A.4 slow 1, normal 1, fast 1, BM1 and BM2).
+#[test]
+fn dlf1_time_step_converged() {
+    let rows = read_table("tableA4_ts1_calibrated.csv");
+    for row in [&rows[0], &rows[8], &rows[24]] {
+        for dof in [Dof::One, Dof::Two] {
+            let coarse = walk(
+                table_a4_params(row, dof),
+                InitialConditions::Given,
+                1e-3,
+                15.0,
+            );
+            let fine = walk(
+                table_a4_params(row, dof),
+                InitialConditions::Given,
+                1e-4,
+                15.0,
+            );
+            let d = (coarse.dlf[0] - fine.dlf[0]).abs();
+            println!(
+                "{} {dof:?}: DLF1 {:.5} (dt 1e-3) vs {:.5} (dt 1e-4), Δ {d:.1e}",
+                label(row),
+                coarse.dlf[0],
+                fine.dlf[0]
+            );
+            assert!(d < 0.005, "{} {dof:?}: ΔDLF1 {d}", label(row));
+        }
+    }
+}
+
+/// Undamped walk over ~10 steps at dt 1e-4: BM2 without control conserves Eq. 30 to 1e-6
+/// relative; BM1 conserves Eq. 30 minus the work of its constant-speed constraint, while
+/// Eq. 30 alone drifts (MODELS.md: ~2 % within a step).
+#[test]
+fn undamped_energy_balance() {
+    let rows = read_table("tableA4_ts1_calibrated.csv");
+    for dof in [Dof::Two, Dof::One] {
+        let params = BipedalParams {
+            damping_ratio: 0.0,
+            // E0 far below E: the control force never acts.
+            energy: Energy::Joules(1.0),
+            ..table_a4_params(&rows[0], dof)
+        };
+        let settings = GaitSettings {
+            dt_s: 1e-4,
+            duration_s: Some(5.5),
+            ..GaitSettings::default()
+        };
+        let ped = BipedalPedestrian {
+            params,
+            x0_m: 0.0,
+            entry_time_s: 0.0,
+            initial: InitialConditions::Given,
+        };
+        let r = simulate(&Surface::Rigid, &[ped], &settings, true).expect("valid run");
+        let steps = r.pedestrians[0].steps.len();
+        assert!(steps >= 10, "{dof:?}: only {steps} touch-downs");
+        let series = r.series.expect("recorded");
+        let channel = |name: &str| {
+            &series
+                .channels
+                .iter()
+                .find(|(n, _)| n == name)
+                .expect(name)
+                .1
+        };
+        let (e, w) = (channel("p0_energy_j"), channel("p0_work_j"));
+        let spread = |v: &mut dyn Iterator<Item = f64>| {
+            let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                (lo.min(x), hi.max(x))
+            });
+            (hi - lo) / e[0]
+        };
+        let balance = spread(&mut e.iter().zip(w).map(|(e, w)| e - w));
+        let raw = spread(&mut e.iter().copied());
+        println!(
+            "{dof:?}: {steps} TDs, (E − W) spread {balance:.2e}, E spread {raw:.2e} (relative)"
+        );
+        assert!(balance < 1e-6, "{dof:?}: E − W varies by {balance:e}");
+        if dof == Dof::Two {
+            assert!(raw < 1e-6, "BM2 Eq. 30 varies by {raw:e}");
+        } else {
+            assert!(
+                raw > 1e-3,
+                "BM1 Eq. 30 alone should not be conserved ({raw:e})"
+            );
+        }
+    }
+}
+
+/// Table 42 set 1 (Ruiz 2023, ξ = −20 %) has no stable gait: the run ends with a failure status
+/// and no gait figures, without panicking.
+#[test]
+fn unstable_gait_is_a_status() {
+    let params = BipedalParams {
+        rest_length_m: 1.10,
+        leg_stiffness_n_per_m: 21_720.0,
+        damping_ratio: -0.20,
+        ..table42_set3()
+    };
+    let settings = GaitSettings {
+        duration_s: Some(20.0),
+        ..GaitSettings::default()
+    };
+    let ped = BipedalPedestrian {
+        params,
+        x0_m: 0.0,
+        entry_time_s: 0.0,
+        initial: InitialConditions::Given,
+    };
+    let r = simulate(&Surface::Rigid, &[ped], &settings, false).expect("valid input");
+    let o = &r.pedestrians[0];
+    println!("Table 42 set 1: {:?}", o.status);
+    assert!(!o.status.is_walking() && o.metrics.is_err());
+    let bad = BipedalParams {
+        mass_kg: f64::NAN,
+        ..params
+    };
+    let ped = BipedalPedestrian { params: bad, ..ped };
+    assert!(simulate(&Surface::Rigid, &[ped], &settings, false).is_err());
+}
