@@ -29,6 +29,20 @@ pub const CHUNK_RUNS_SERIES: u64 = 8;
 
 const TABLES: [&str; 3] = ["runs", "pedestrians", "series"];
 
+/// Runs per part: [`CHUNK_RUNS`] (or [`CHUNK_RUNS_SERIES`]), or `STRIDE_CHUNK_RUNS` if set
+/// (smaller parts resume at a finer grain; the tests use it to interrupt small studies).
+fn chunk_runs(series: bool) -> u64 {
+    std::env::var("STRIDE_CHUNK_RUNS")
+        .ok()
+        .and_then(|v| v.parse::<u64>().ok())
+        .filter(|n| *n > 0)
+        .unwrap_or(if series {
+            CHUNK_RUNS_SERIES
+        } else {
+            CHUNK_RUNS
+        })
+}
+
 /// Set up `tracing` logs from `RUST_LOG` (default: warnings), on stderr.
 pub fn init_logging() {
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
@@ -79,11 +93,7 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
     let io = |e: std::io::Error| format!("cannot write outputs in {}: {e}", dir.display());
     let total = study.run_count();
     let range = opts.shard.range(total);
-    let chunk = if opts.series || study.spec.scenarios.iter().any(|s| s.record) {
-        CHUNK_RUNS_SERIES
-    } else {
-        CHUNK_RUNS
-    };
+    let chunk = chunk_runs(opts.series || study.spec.scenarios.iter().any(|s| s.record));
     for t in TABLES {
         output::remove_temporaries(&dir.join(t)).map_err(io)?;
     }

@@ -1,0 +1,268 @@
+//! The runner at scale (issue 4): determinism across thread and shard counts, stable random
+//! streams, resume after a kill at random moments, Monte Carlo sanity.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::Duration;
+use stride::output::{Table, read_dataset, read_parquet};
+use stride::study::Study;
+use stride::study::param::Pick;
+
+/// A cheap Monte Carlo study: MF and SMD pedestrians with random mass and step frequency on
+/// a short two-mode bridge, a grid over the damping ratio.
+fn study_text(dampings: &str, samples: u32) -> String {
+    format!(
+        r#"study: mc
+seed: 7
+solver: {{ dt: 0.002 }}
+structures:
+  bridge:
+    length: 6.0
+    modes:
+      - {{ mass: 8000, frequency: 2.0, damping: {{ grid: [{dampings}] }}, shape: {{ sine: {{ length: 6 }} }} }}
+      - {{ mass: 8000, frequency: 6.5, damping: 0.01, shape: {{ sine: {{ length: 6, half_waves: 2 }} }} }}
+    points: {{ mid: 3.0, quarter: 1.5 }}
+cohorts:
+  mf:
+    mass: {{ normal: {{ mean: 75, sd: 10 }} }}
+    step_frequency: {{ normal: {{ mean: 1.87, sd: 0.186 }} }}
+    step_length: 0.7
+    model: {{ moving_force: {{}} }}
+    dlf: young-2001
+  smd:
+    mass: {{ uniform: [55, 95] }}
+    step_frequency: {{ truncated_normal: {{ mean: 1.87, sd: 0.186, min: 1.5, max: 2.3 }} }}
+    step_length: 0.7
+    model: {{ smd: {{ parameters: silva-pimentel-2011 }} }}
+    dlf: [0.3]
+scenarios:
+  - {{ name: mf, structure: bridge, pedestrians: [{{ cohort: mf }}] }}
+  - {{ name: smd, structure: bridge, pedestrians: [{{ cohort: smd }}] }}
+monte_carlo: {{ samples: {samples} }}
+"#
+    )
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("stride-runner-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write_study(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("mc.yaml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn stride(args: &[&str], chunk: u64) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_stride"))
+        .args(args)
+        .env("STRIDE_CHUNK_RUNS", chunk.to_string())
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env_remove("JOB_COMPLETION_INDEX")
+        .output()
+        .unwrap()
+}
+
+fn run_ok(args: &[&str], chunk: u64) {
+    let o = stride(args, chunk);
+    assert!(
+        o.status.success(),
+        "stride {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+fn rows(t: &Table) -> Vec<String> {
+    (0..t.len()).map(|r| format!("{:?}", t.row(r))).collect()
+}
+
+fn outputs(out: &Path) -> (Vec<String>, Vec<String>, Vec<String>) {
+    let dir = out.join("mc");
+    (
+        rows(&read_dataset(&dir.join("runs")).unwrap()),
+        rows(&read_dataset(&dir.join("pedestrians")).unwrap()),
+        rows(&read_parquet(&dir.join("summary.parquet")).unwrap()),
+    )
+}
+
+#[test]
+fn threads_and_shards_give_identical_rows() {
+    let dir = tmp("det");
+    let study = write_study(&dir, &study_text("0.005, 0.01", 12));
+    let s = study.to_str().unwrap();
+    let one = dir.join("one");
+    let two = dir.join("two");
+    let sharded = dir.join("sharded");
+    run_ok(
+        &["run", s, "-o", one.to_str().unwrap(), "--threads", "1"],
+        10,
+    );
+    run_ok(
+        &["run", s, "-o", two.to_str().unwrap(), "--threads", "2"],
+        7,
+    );
+    for i in 0..4 {
+        let shard = format!("{i}/4");
+        run_ok(
+            &[
+                "run",
+                s,
+                "-o",
+                sharded.to_str().unwrap(),
+                "--shard",
+                &shard,
+                "--threads",
+                "1",
+            ],
+            5,
+        );
+    }
+    run_ok(&["merge", sharded.join("mc").to_str().unwrap()], 5);
+    let a = outputs(&one);
+    assert_eq!(a.0.len(), 48, "2 scenarios × 2 dampings × 12 samples");
+    assert!(a.2.len() >= 4, "summary has a row per group and metric");
+    assert_eq!(a, outputs(&two), "1 vs 2 threads");
+    assert_eq!(a, outputs(&sharded), "unsharded vs 4 shards + merge");
+}
+
+#[test]
+fn adding_a_grid_value_keeps_existing_draws() {
+    let dir = tmp("stable");
+    let small = Study::from_text(&dir.join("a.yaml"), study_text("0.005, 0.01", 5)).unwrap();
+    let large =
+        Study::from_text(&dir.join("b.yaml"), study_text("0.005, 0.0075, 0.01", 5)).unwrap();
+    let draws = |s: &Study| -> std::collections::BTreeMap<u64, Vec<String>> {
+        (0..s.run_count())
+            .map(|i| {
+                let p = s.plan(i);
+                (
+                    p.id,
+                    s.inputs(&p)
+                        .into_iter()
+                        .map(|(k, c)| format!("{}={c}", s.slots[k].path))
+                        .collect(),
+                )
+            })
+            .collect()
+    };
+    let (a, b) = (draws(&small), draws(&large));
+    assert_eq!(b.len(), 30);
+    for (id, inputs) in &a {
+        assert_eq!(
+            b.get(id),
+            Some(inputs),
+            "run {id:016x} changed when a grid value was added"
+        );
+    }
+}
+
+/// Mean and sd of a normal input over 10 000 draws within 3 standard errors.
+#[test]
+fn monte_carlo_normal_draws() {
+    let dir = tmp("mcs");
+    let s = Study::from_text(&dir.join("a.yaml"), study_text("0.01", 10_000)).unwrap();
+    let slot = s
+        .slots
+        .iter()
+        .position(|x| x.path == "cohorts.mf.step_frequency")
+        .unwrap();
+    let xs: Vec<f64> = (0..10_000)
+        .map(|i| match s.plan(i).picks[slot] {
+            Pick::Num(x) => x,
+            p => panic!("{p:?}"),
+        })
+        .collect();
+    let n = xs.len() as f64;
+    let mean = xs.iter().sum::<f64>() / n;
+    let sd = (xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    let (mu, sigma) = (1.87, 0.186);
+    assert!((mean - mu).abs() < 3.0 * sigma / n.sqrt(), "mean {mean}");
+    // SE of the sample sd ≈ σ / sqrt(2(n−1)).
+    assert!(
+        (sd - sigma).abs() < 3.0 * sigma / (2.0 * (n - 1.0)).sqrt(),
+        "sd {sd}"
+    );
+}
+
+/// Kill `stride run` at random moments, then `--resume`: every run exactly once, and the
+/// same rows as an uninterrupted run.
+#[test]
+fn resume_after_kill_at_random_points() {
+    let trials: u64 = if std::env::var("CI").is_ok() { 8 } else { 20 };
+    let dir = tmp("resume");
+    let study = write_study(&dir, &study_text("0.005, 0.01", 40));
+    let s = study.to_str().unwrap();
+    let reference = dir.join("reference");
+    let t0 = std::time::Instant::now();
+    run_ok(
+        &[
+            "run",
+            s,
+            "-o",
+            reference.to_str().unwrap(),
+            "--threads",
+            "2",
+        ],
+        8,
+    );
+    let full = t0.elapsed().as_secs_f64();
+    let expected = outputs(&reference);
+    let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut interrupted = 0;
+    for trial in 0..trials {
+        let out = dir.join(format!("t{trial}"));
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        let frac = (seed % 1000) as f64 / 1000.0;
+        let mut child = Command::new(env!("CARGO_BIN_EXE_stride"))
+            .args(["run", s, "-o", out.to_str().unwrap(), "--threads", "2"])
+            .env("STRIDE_CHUNK_RUNS", "8")
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_secs_f64(full * frac));
+        let _ = child.kill();
+        let _ = child.wait();
+        interrupted += u64::from(!out.join("mc").join("manifest.json").exists());
+        run_ok(
+            &[
+                "run",
+                s,
+                "-o",
+                out.to_str().unwrap(),
+                "--resume",
+                "--threads",
+                "2",
+            ],
+            8,
+        );
+        assert_eq!(
+            outputs(&out),
+            expected,
+            "trial {trial} killed at {:.0} % of the run",
+            frac * 100.0
+        );
+    }
+    assert!(
+        interrupted * 2 >= trials,
+        "only {interrupted} of {trials} kills interrupted the run ({full:.3} s)"
+    );
+}
+
+#[test]
+fn resume_refuses_a_changed_study() {
+    let dir = tmp("changed");
+    let study = write_study(&dir, &study_text("0.005, 0.01", 4));
+    let s = study.to_str().unwrap();
+    let out = dir.join("out");
+    run_ok(&["run", s, "-o", out.to_str().unwrap()], 4);
+    write_study(&dir, &study_text("0.005, 0.02", 4));
+    let o = stride(&["run", s, "-o", out.to_str().unwrap(), "--resume"], 4);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("different study file"));
+}
