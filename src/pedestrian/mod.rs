@@ -2,6 +2,7 @@
 //! bipedal inverted pendulum (BM1/BM2, Eqs. 18–43), with their parameter laws (Tables 10, 12–16).
 
 pub mod bipedal;
+pub mod crowd;
 pub mod linear;
 
 /// Acceleration due to gravity, m/s² (W = m_h g, Eq. 3).

@@ -31,6 +31,7 @@ pub struct RunResult {
 
 /// What a solved run adds to its rows.
 struct Solved {
+    members: Vec<build::Member>,
     metrics: Row,
     pedestrians: Vec<Row>,
     series: Option<Series>,
@@ -66,21 +67,23 @@ pub fn execute(study: &Study, plan: &RunPlan, series: bool) -> RunResult {
             run.push(("status".into(), Value::Str("ok".into())));
             run.push(("error".into(), Value::Str(String::new())));
             run.extend(s.metrics);
-            let head = |i: usize| -> Row {
-                let p = &scenario.pedestrians[i.min(scenario.pedestrians.len() - 1)];
-                vec![
-                    ("run_id".into(), Value::Str(plan.id_hex())),
-                    ("scenario".into(), Value::Str(scenario.name.value.clone())),
-                    ("pedestrian".into(), Value::U32(i as u32)),
-                    ("cohort".into(), Value::Str(p.cohort.value.clone())),
-                ]
-            };
             let pedestrians = s
                 .pedestrians
                 .into_iter()
+                .zip(&s.members)
                 .enumerate()
-                .map(|(i, r)| {
-                    let mut row = head(i);
+                .map(|(i, (r, m))| {
+                    let mut row: Row = vec![
+                        ("run_id".into(), Value::Str(plan.id_hex())),
+                        ("scenario".into(), Value::Str(scenario.name.value.clone())),
+                        ("pedestrian".into(), Value::U32(i as u32)),
+                        ("entry".into(), Value::U32(m.entry as u32)),
+                        (
+                            "cohort".into(),
+                            Value::Str(scenario.pedestrians[m.entry].cohort.value.clone()),
+                        ),
+                        ("enter_at".into(), Value::F64(m.enter_at_s)),
+                    ];
                     row.extend(r);
                     row
                 })
@@ -146,7 +149,9 @@ pub fn pedestrians_schema() -> Schema {
         ("run_id", Str),
         ("scenario", Str),
         ("pedestrian", U32),
+        ("entry", U32),
         ("cohort", Str),
+        ("enter_at", F64),
         ("model", Str),
         ("status", Str),
         ("count", U32),
@@ -249,7 +254,11 @@ fn solve(
     let Surface::Modal(structure) = surface else {
         return Err("moving-force and SMD pedestrians need a modal structure".into());
     };
-    let pedestrians = build::linear_pedestrians(study, scenario, picks)?;
+    let members = build::members(study, plan, scenario)?;
+    let pedestrians = members
+        .iter()
+        .map(|m| build::linear_pedestrian(study, scenario, m))
+        .collect::<Result<Vec<_>, _>>()?;
     let integrator = match study.spec.solver.integrator.get(picks).as_str() {
         "rk4" => Integrator::Rk4,
         other => return Err(format!("unknown integrator `{other}` (known: rk4)")),
@@ -304,6 +313,7 @@ fn solve(
         })
         .collect();
     Ok(Solved {
+        members,
         metrics,
         pedestrians: rows,
         series: response.series,
@@ -319,7 +329,8 @@ fn solve_bipedal(
     record: bool,
 ) -> Result<Solved, String> {
     let picks = &plan.picks;
-    let (pedestrians, warnings) = build::bipedal_pedestrians(study, scenario, picks)?;
+    let members = build::members(study, plan, scenario)?;
+    let (pedestrians, warnings) = build::bipedal_pedestrians(study, scenario, &members)?;
     for w in &warnings {
         tracing::warn!(run = %plan.id_hex(), "{w}");
     }
@@ -410,6 +421,7 @@ fn solve_bipedal(
         s
     });
     Ok(Solved {
+        members,
         metrics,
         pedestrians: rows,
         series,

@@ -1,15 +1,16 @@
 //! From the parsed study to the numerical core: physical checks with located errors, and
 //! (per run) the structures and pedestrians the solver takes.
 
-use super::Study;
 use super::located::StudyError;
 use super::param::{Cell, Param, Pick};
 use super::spec::{
     CohortSpec, DlfSpec, EnergyValue, ModelSpec, PacingSpec, ScenarioSpec, ShapeSpec, SmdSpec,
     StructureSpec, StudySpec, SurfaceSpec, loc_of,
 };
+use super::{RunPlan, Study};
 use crate::metrics::structural::UkNaFactors;
 use crate::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement, laws};
+use crate::pedestrian::crowd;
 use crate::pedestrian::linear::{
     Body, DlfLaw, Harmonic, LinearPedestrian, Pacing, PacingHistory, RangedSet, SmdBody, SmdLaw,
 };
@@ -137,6 +138,24 @@ const RULES: &[Rule] = &[
         within: None,
         ok: |v| v >= 0.0,
         what: "an entry time must be >= 0 s",
+    },
+    Rule {
+        key: "density",
+        within: None,
+        ok: |v| v > 0.0,
+        what: "a crowd density must be > 0 persons/m²",
+    },
+    Rule {
+        key: "flow",
+        within: None,
+        ok: |v| v > 0.0,
+        what: "a flow rate must be > 0 persons/s",
+    },
+    Rule {
+        key: "width",
+        within: None,
+        ok: |v| v > 0.0,
+        what: "a deck width must be > 0 m",
     },
     Rule {
         key: "rest_length",
@@ -666,74 +685,142 @@ pub fn surface(
     ))
 }
 
-/// The MF/SMD pedestrians of a scenario in this run.
-pub fn linear_pedestrians(
+/// One pedestrian entry of a scenario as the runs see it: its index in the scenario's
+/// `pedestrians` list, its picks (its own draws for a stream member) and its entry time.
+pub struct Member {
+    /// Index of the entry in `scenario.pedestrians`.
+    pub entry: usize,
+    /// The picks to read the cohort's parameters with.
+    pub picks: Vec<Pick>,
+    /// Entry time, s.
+    pub enter_at_s: f64,
+}
+
+/// The pedestrians of a scenario in a run: one per plain entry, and one per arrival of a
+/// stream (Poisson arrivals, each with its own draws of the cohort's random inputs).
+pub fn members(
+    study: &Study,
+    plan: &RunPlan,
+    scenario: &ScenarioSpec,
+) -> Result<Vec<Member>, RunError> {
+    let picks = &plan.picks;
+    let mut out = Vec::new();
+    for (entry, p) in scenario.pedestrians.iter().enumerate() {
+        let enter_at = p.enter_at.get(picks);
+        let Some(stream) = &p.stream else {
+            out.push(Member {
+                entry,
+                picks: picks.clone(),
+                enter_at_s: enter_at,
+            });
+            continue;
+        };
+        let c = &study.spec.cohorts[&p.cohort.value];
+        let rate = match (
+            get(&stream.flow, picks),
+            get(&stream.density, picks),
+            &stream.class,
+        ) {
+            (Some(flow), None, None) => flow,
+            (None, density, class) if density.is_some() != class.is_some() => {
+                let rho = match (density, class) {
+                    (Some(d), _) => d,
+                    (_, Some(cl)) => {
+                        let name = cl.get(picks);
+                        crowd::class_density(&name).ok_or_else(|| {
+                            format!(
+                                "unknown traffic class `{name}` (known: {})",
+                                crowd::CLASSES.join(", ")
+                            )
+                        })?
+                    }
+                    _ => unreachable!("one of density and class is set"),
+                };
+                let width = get(&stream.width, picks)
+                    .ok_or("a stream from a density or class needs the deck `width` (m)")?;
+                crowd::rate_from_density(rho, width, gait(c, picks)?.speed_mps)
+            }
+            _ => return Err("a stream takes exactly one of `flow`, `density`, `class`".into()),
+        };
+        let times = crowd::poisson_arrivals(
+            &mut study.arrival_rng(plan, entry),
+            rate,
+            enter_at,
+            stream.duration.get(picks),
+        )?;
+        for (k, t) in times.into_iter().enumerate() {
+            out.push(Member {
+                entry,
+                picks: study.member_picks(plan, &p.cohort.value, entry, k as u64),
+                enter_at_s: t,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The MF/SMD pedestrian of `member` in this run.
+pub fn linear_pedestrian(
     study: &Study,
     scenario: &ScenarioSpec,
-    picks: &[Pick],
-) -> Result<Vec<LinearPedestrian>, RunError> {
-    scenario
-        .pedestrians
-        .iter()
-        .map(|p| {
-            let c = &study.spec.cohorts[&p.cohort.value];
-            let mass_kg = c.mass.get(picks);
-            let g = gait(c, picks)?;
-            let pacing = match &c.pacing {
-                None => Pacing::Constant {
-                    fs_hz: g.step_frequency_hz,
-                },
-                Some(ps) => {
-                    Pacing::History(PacingHistory::new(pacing_points(&ps.value, study.dir())?)?)
+    member: &Member,
+) -> Result<LinearPedestrian, RunError> {
+    let picks = &member.picks;
+    let p = &scenario.pedestrians[member.entry];
+    let c = &study.spec.cohorts[&p.cohort.value];
+    let mass_kg = c.mass.get(picks);
+    let g = gait(c, picks)?;
+    let pacing = match &c.pacing {
+        None => Pacing::Constant {
+            fs_hz: g.step_frequency_hz,
+        },
+        Some(ps) => Pacing::History(PacingHistory::new(pacing_points(&ps.value, study.dir())?)?),
+    };
+    let harmonics = match c.dlf.as_ref().map(|d| &d.value) {
+        Some(DlfSpec::Values(v)) => {
+            let dlfs: Vec<f64> = v.iter().map(|p| p.get(picks)).collect();
+            let mut h = Harmonic::with_default_phases(&dlfs);
+            if let Some(phases) = &c.dlf_phases {
+                if phases.len() != h.len() {
+                    return Err(format!(
+                        "dlf_phases has {} values for {} harmonics",
+                        phases.len(),
+                        h.len()
+                    ));
                 }
-            };
-            let harmonics = match c.dlf.as_ref().map(|d| &d.value) {
-                Some(DlfSpec::Values(v)) => {
-                    let dlfs: Vec<f64> = v.iter().map(|p| p.get(picks)).collect();
-                    let mut h = Harmonic::with_default_phases(&dlfs);
-                    if let Some(phases) = &c.dlf_phases {
-                        if phases.len() != h.len() {
-                            return Err(format!(
-                                "dlf_phases has {} values for {} harmonics",
-                                phases.len(),
-                                h.len()
-                            ));
-                        }
-                        for (hi, ph) in h.iter_mut().zip(phases) {
-                            hi.phase_rad = ph.get(picks).to_radians();
-                        }
-                    }
-                    h
+                for (hi, ph) in h.iter_mut().zip(phases) {
+                    hi.phase_rad = ph.get(picks).to_radians();
                 }
-                Some(DlfSpec::Law(l)) => {
-                    let name = l.get(picks);
-                    let law = DlfLaw::from_name(&name).ok_or_else(|| {
-                        format!(
-                            "unknown DLF law `{name}` (known: {})",
-                            DlfLaw::ALL.map(DlfLaw::name).join(", ")
-                        )
-                    })?;
-                    law.harmonics(g.step_frequency_hz)?
-                }
-                None => return Err("no dlf".into()),
-            };
-            let body = match &c.model.value {
-                ModelSpec::MovingForce(_) => Body::Force,
-                ModelSpec::Smd(s) => Body::Smd(smd_body(s, mass_kg, g.step_frequency_hz, picks)?),
-                ModelSpec::Bipedal(_) => return Err("a bipedal cohort in a linear scenario".into()),
-            };
-            Ok(LinearPedestrian {
-                mass_kg,
-                count: p.count.get(picks),
-                enter_at_s: p.enter_at.get(picks),
-                x0_m: 0.0,
-                speed_mps: g.speed_mps,
-                pacing,
-                harmonics,
-                body,
-            })
-        })
-        .collect()
+            }
+            h
+        }
+        Some(DlfSpec::Law(l)) => {
+            let name = l.get(picks);
+            let law = DlfLaw::from_name(&name).ok_or_else(|| {
+                format!(
+                    "unknown DLF law `{name}` (known: {})",
+                    DlfLaw::ALL.map(DlfLaw::name).join(", ")
+                )
+            })?;
+            law.harmonics(g.step_frequency_hz)?
+        }
+        None => return Err("no dlf".into()),
+    };
+    let body = match &c.model.value {
+        ModelSpec::MovingForce(_) => Body::Force,
+        ModelSpec::Smd(s) => Body::Smd(smd_body(s, mass_kg, g.step_frequency_hz, picks)?),
+        ModelSpec::Bipedal(_) => return Err("a bipedal cohort in a linear scenario".into()),
+    };
+    Ok(LinearPedestrian {
+        mass_kg,
+        count: p.count.get(picks),
+        enter_at_s: member.enter_at_s,
+        x0_m: 0.0,
+        speed_mps: g.speed_mps,
+        pacing,
+        harmonics,
+        body,
+    })
 }
 
 fn smd_body(s: &SmdSpec, mass_kg: f64, fs_hz: f64, picks: &[Pick]) -> Result<SmdBody, RunError> {
@@ -805,11 +892,13 @@ fn pacing_points(p: &PacingSpec, dir: &Path) -> Result<Vec<(f64, f64)>, RunError
 pub fn bipedal_pedestrians(
     study: &Study,
     scenario: &ScenarioSpec,
-    picks: &[Pick],
+    members: &[Member],
 ) -> Result<(Vec<BipedalPedestrian>, Vec<String>), RunError> {
     let mut warnings = Vec::new();
     let mut out = Vec::new();
-    for p in &scenario.pedestrians {
+    for m in members {
+        let picks = &m.picks;
+        let p = &scenario.pedestrians[m.entry];
         let c = &study.spec.cohorts[&p.cohort.value];
         let ModelSpec::Bipedal(b) = &c.model.value else {
             return Err("an MF/SMD cohort in a bipedal scenario".into());
@@ -911,7 +1000,7 @@ pub fn bipedal_pedestrians(
         out.push(BipedalPedestrian {
             params,
             x0_m: 0.0,
-            entry_time_s: p.enter_at.get(picks),
+            entry_time_s: m.enter_at_s,
             initial: if converge {
                 InitialConditions::Converged
             } else {

@@ -306,15 +306,7 @@ impl Study {
         key.update(sample.to_le_bytes());
         let id = u64::from_le_bytes(key.finalize()[..8].try_into().expect("8 bytes"));
         for &r in &plan.random {
-            let mut rng = ChaCha8Rng::seed_from_u64(self.spec.seed);
-            rng.set_stream(stream_key(id, &self.slots[r].path));
-            picks[r] = match &self.slots[r].variation {
-                Variation::Random(d) => Pick::Num(d.sample(&mut rng)),
-                Variation::Choice(values, weights) => {
-                    Pick::Index(pick_choice(&mut rng, values.len(), weights.as_deref()))
-                }
-                _ => unreachable!("random slots are random or choice"),
-            };
+            picks[r] = self.draw(r, stream_key(id, &self.slots[r].path));
         }
         RunPlan {
             index,
@@ -324,6 +316,48 @@ impl Study {
             sample,
             picks,
         }
+    }
+
+    /// One draw of random slot `slot` from the ChaCha stream `stream`.
+    fn draw(&self, slot: usize, stream: u64) -> Pick {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.spec.seed);
+        rng.set_stream(stream);
+        match &self.slots[slot].variation {
+            Variation::Random(d) => Pick::Num(d.sample(&mut rng)),
+            Variation::Choice(values, weights) => {
+                Pick::Index(pick_choice(&mut rng, values.len(), weights.as_deref()))
+            }
+            _ => unreachable!("random slots are random or choice"),
+        }
+    }
+
+    /// The picks of member `member` of the stream of pedestrian entry `entry` in a run: the
+    /// run's picks with the random inputs of `cohort` drawn again from the member's own
+    /// streams (keyed by run id, entry, member and path), so each arrival of a crowd has its
+    /// own mass, step frequency, ...
+    pub fn member_picks(
+        &self,
+        run: &RunPlan,
+        cohort: &str,
+        entry: usize,
+        member: u64,
+    ) -> Vec<Pick> {
+        let prefix = format!("cohorts.{cohort}.");
+        let mut picks = run.picks.clone();
+        for &r in &self.plans[run.scenario].random {
+            if self.slots[r].path.starts_with(&prefix) {
+                let key = format!("{}#{entry}#{member}", self.slots[r].path);
+                picks[r] = self.draw(r, stream_key(run.id, &key));
+            }
+        }
+        picks
+    }
+
+    /// A ChaCha generator for the arrival process of pedestrian entry `entry` of a run.
+    pub fn arrival_rng(&self, run: &RunPlan, entry: usize) -> ChaCha8Rng {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.spec.seed);
+        rng.set_stream(stream_key(run.id, &format!("arrivals#{entry}")));
+        rng
     }
 
     /// The input cells of a run for the varying parameters that apply to its scenario.

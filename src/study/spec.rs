@@ -489,9 +489,34 @@ pub struct PedestrianSpec {
     /// N identical pedestrians walking in step at one point.
     #[serde(default = "one_count")]
     pub count: Param<u32>,
-    /// Entry time, s.
+    /// Entry time, s (of the first arrival, for a stream).
     #[serde(default = "zero")]
     pub enter_at: Param<f64>,
+    /// A stream of pedestrians (a crowd) instead of one entry: Poisson arrivals, each
+    /// arrival (a group of `count`) with its own draws from the cohort's distributions.
+    #[serde(default)]
+    pub stream: Option<StreamSpec>,
+}
+
+/// Poisson arrivals from a crowd density (persons/m², or a traffic class of Tables 3–5) or
+/// a flow rate (persons/s), for a duration.
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct StreamSpec {
+    /// Crowd density on the deck, persons/m²; arrival rate = density × width × speed.
+    #[serde(default)]
+    pub density: Option<Param<f64>>,
+    /// Traffic class instead of a density: hivoss-tc2..tc5, setra-i..iii, uk-na-b..d.
+    #[serde(default)]
+    pub class: Option<Param<String>>,
+    /// Flow rate instead of a density, persons/s.
+    #[serde(default)]
+    pub flow: Option<Param<f64>>,
+    /// Deck width, m (with `density` or `class`).
+    #[serde(default)]
+    pub width: Option<Param<f64>>,
+    /// Arrivals happen during this time after `enter_at`, s.
+    pub duration: Param<f64>,
 }
 
 fn one_count() -> Param<u32> {

@@ -171,7 +171,8 @@ visit_fields!(CohortSpec; mass, height, step_frequency, speed, step_length, mode
 visit_fields!(SmdSpec; parameters, mass, stiffness, damping, damping_ratio, natural_frequency);
 visit_fields!(BipedalSpec; dof, rest_length, leg_stiffness, damping_ratio, attack_angle,
     vertical_velocity, forward_velocity, energy, foot_placement, initial_conditions, law);
-visit_fields!(PedestrianSpec; count, enter_at);
+visit_fields!(PedestrianSpec; count, enter_at, stream);
+visit_fields!(StreamSpec; density, class, flow, width, duration);
 
 impl Visit for SurfaceSpec {
     fn visit(&mut self, path: &str, f: &mut dyn FnMut(&mut dyn Slot)) {
