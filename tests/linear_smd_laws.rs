@@ -9,26 +9,27 @@ fn close(name: &str, ours: f64, published: f64, tol: f64) {
     );
 }
 
-/// Table 28 (Aberfeldy, TS-P2) and MODELS.md: Silva & Pimentel (2011) at 80 kg, 1.56 Hz gives
-/// m_p 60.55 kg, k_p 17 100 N/m (printed rounded; MODELS.md 17 098), c_p 1088 N s/m.
-/// Tolerances: half a unit of the printed last digit, ±5 N/m on k_p.
+/// Table 28 and MODELS.md: Silva & Pimentel (2011) at (80 kg, 1.56 Hz), Aberfeldy TS-P2 →
+/// m_p 60.55 kg, k_p 17 100 N/m (printed rounded; MODELS.md 17 098), c_p 1088 N s/m; at
+/// (48 kg, 2.07 Hz), Złotnicka TS-P1 → 32.62 kg, 12 578 N/m, 630.11 N s/m (MODELS.md 630.0).
+/// Tolerances: ±0.005 kg; k_p ±5 N/m (Aberfeldy, printed to 100) and ±1 N/m; c_p ±0.5 N s/m.
 #[test]
-fn silva_pimentel_aberfeldy_table28() {
-    let b = SmdLaw::SilvaPimentel2011.body(80.0, 1.56).unwrap();
-    close("m_p", b.mass_kg, 60.55, 0.005);
-    close("k_p", b.stiffness_n_per_m, 17_100.0, 5.0);
-    close("c_p", b.damping_n_s_per_m, 1088.0, 0.5);
-}
-
-/// Table 28 (Złotnicka, TS-P1): Silva & Pimentel (2011) at 48 kg, 2.07 Hz gives m_p 32.62 kg,
-/// k_p 12 578 N/m, c_p 630.11 N s/m (MODELS.md: 630.0). Tolerances ±0.005 kg, ±1 N/m,
-/// ±0.5 N s/m.
-#[test]
-fn silva_pimentel_zlotnicka_table28() {
-    let b = SmdLaw::SilvaPimentel2011.body(48.0, 2.07).unwrap();
-    close("m_p", b.mass_kg, 32.62, 0.005);
-    close("k_p", b.stiffness_n_per_m, 12_578.0, 1.0);
-    close("c_p", b.damping_n_s_per_m, 630.0, 0.5);
+fn silva_pimentel_table28() {
+    let cases = [
+        ((80.0, 1.56), (60.55, 17_100.0, 1088.0), 5.0),
+        ((48.0, 2.07), (32.62, 12_578.0, 630.0), 1.0),
+    ];
+    for ((mass, fs), (m_p, k_p, c_p), k_tol) in cases {
+        let b = SmdLaw::SilvaPimentel2011.body(mass, fs).unwrap();
+        close(&format!("m_p at {mass} kg"), b.mass_kg, m_p, 0.005);
+        close(
+            &format!("k_p at {mass} kg"),
+            b.stiffness_n_per_m,
+            k_p,
+            k_tol,
+        );
+        close(&format!("c_p at {mass} kg"), b.damping_n_s_per_m, c_p, 0.5);
+    }
 }
 
 /// One Table 25 row: the law name and the published ranges of m_p, ξ_p (%), f_np.

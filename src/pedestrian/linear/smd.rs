@@ -144,23 +144,24 @@ impl SmdLaw {
             SmdLaw::Shahabpoor2016(set) => (set, SHAHABPOOR_RANGES),
             _ => return Ok(()),
         };
-        if !xi_range.contains(&set.damping_ratio) {
-            return Err(format!(
-                "SMD law {}: damping ratio {} outside the Table 13 range {}–{}",
-                self.name(),
-                set.damping_ratio,
-                xi_range.start(),
-                xi_range.end()
-            ));
-        }
-        if !f_range.contains(&set.natural_frequency_hz) {
-            return Err(format!(
-                "SMD law {}: natural frequency {} Hz outside the Table 13 range {}–{} Hz",
-                self.name(),
+        let checks = [
+            ("damping ratio", set.damping_ratio, xi_range, ""),
+            (
+                "natural frequency",
                 set.natural_frequency_hz,
-                f_range.start(),
-                f_range.end()
-            ));
+                f_range,
+                " Hz",
+            ),
+        ];
+        for (what, value, range, unit) in checks {
+            if !range.contains(&value) {
+                return Err(format!(
+                    "SMD law {}: {what} {value}{unit} outside the Table 13 range {}–{}{unit}",
+                    self.name(),
+                    range.start(),
+                    range.end()
+                ));
+            }
         }
         Ok(())
     }
