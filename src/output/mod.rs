@@ -91,8 +91,18 @@ pub struct Manifest {
     pub failed: u64,
     /// Wall time, s.
     pub wall_time_s: f64,
+    /// Peak resident memory of the process that wrote the manifest, MB (Linux only).
+    pub peak_rss_mb: Option<f64>,
     /// Files written, relative to the study's output folder.
     pub files: Vec<String>,
+}
+
+/// Peak resident set size of this process (VmHWM), MB; None where /proc is not available.
+pub fn peak_rss_mb() -> Option<f64> {
+    let status = fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
 }
 
 /// Write `manifest.json` into `dir` (atomically, like the Parquet parts).

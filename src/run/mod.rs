@@ -281,6 +281,7 @@ pub fn finalize(study: &Study, dir: &Path, wall_s: f64) -> Result<(), String> {
         runs: total,
         failed,
         wall_time_s: wall_s,
+        peak_rss_mb: output::peak_rss_mb(),
         files,
     };
     output::write_manifest(dir, &manifest).map_err(io)
