@@ -165,6 +165,9 @@ pub fn gait_metrics(trace: &GaitTrace<'_>) -> Result<GaitMetrics, String> {
     })
 }
 
+/// (sin, cos) of the four harmonic phases at one node.
+type Phasors = [(f64, f64); 4];
+
 /// |(2/T) ∫ F(t) e^{−i 2π h f t} dt| for h = 1..4 over [a, b], F linear between samples.
 fn fourier_amplitudes(trace: &GaitTrace<'_>, a: f64, b: f64, f: f64) -> [f64; 4] {
     let samples = trace.grf_total_n;
@@ -181,22 +184,40 @@ fn fourier_amplitudes(trace: &GaitTrace<'_>, a: f64, b: f64, f: f64) -> [f64; 4]
             (i0..i1.min(samples.len())).map(|i| (trace.t0_s + i as f64 * trace.dt_s, samples[i])),
         )
         .chain(std::iter::once((b, at(b))));
+    // e^{iω_k (t − a)} for k = 1..4, advanced by rotation over the uniform sample spacing and
+    // recomputed exactly at the (off-grid) window ends.
     let mut sums = [(0.0, 0.0); 4];
-    let mut prev: Option<(f64, f64)> = None;
-    for (t, y) in nodes {
-        if let Some((tp, yp)) = prev
+    let mut prev: Option<(f64, f64, Phasors)> = None;
+    let step_rot: Phasors =
+        std::array::from_fn(|k| (2.0 * PI * (k + 1) as f64 * f * trace.dt_s).sin_cos());
+    let exact = |t: f64| -> Phasors {
+        std::array::from_fn(|k| (2.0 * PI * (k + 1) as f64 * f * (t - a)).sin_cos())
+    };
+    for (index, (t, y)) in nodes.enumerate() {
+        let rot = match prev {
+            Some((tp, _, r))
+                if index > 1
+                    && t < b
+                    && (t - tp - trace.dt_s).abs() < 1e-9 * trace.dt_s + 1e-12 =>
+            {
+                std::array::from_fn(|k| {
+                    let ((s0, c0), (sd, cd)) = (r[k], step_rot[k]);
+                    (s0 * cd + c0 * sd, c0 * cd - s0 * sd)
+                })
+            }
+            _ => exact(t),
+        };
+        if let Some((tp, yp, r0)) = prev
             && t > tp
         {
             let h = t - tp;
             for (k, sum) in sums.iter_mut().enumerate() {
-                let w = 2.0 * PI * (k + 1) as f64 * f;
-                let (s0, c0) = (w * (tp - a)).sin_cos();
-                let (s1, c1) = (w * (t - a)).sin_cos();
+                let ((s0, c0), (s1, c1)) = (r0[k], rot[k]);
                 sum.0 += 0.5 * h * (yp * c0 + y * c1);
                 sum.1 += 0.5 * h * (yp * s0 + y * s1);
             }
         }
-        prev = Some((t, y));
+        prev = Some((t, y, rot));
     }
     sums.map(|(c, s)| 2.0 / (b - a) * c.hypot(s))
 }

@@ -8,7 +8,8 @@ use crate::structure::Surface;
 
 /// Walk `params` on rigid ground from its given initial conditions until two successive
 /// touch-downs agree within `settings.convergence`; return that touch-down state (θ0, ż0, ẋ0,
-/// step length) and the E0 in force, to start a run from a settled gait.
+/// step length) and the E0 in force, to start a run from a settled gait. Errors name
+/// pedestrian 0; [`super::simulate`] puts in the real index.
 pub fn converge_start(
     params: &BipedalParams,
     settings: &GaitSettings,
@@ -35,10 +36,13 @@ pub fn converge_start(
     for count in 2..=c.max_steps + 1 {
         if !run.run_until_steps(count) {
             let (_, status, _) = run.first_walker();
-            return Err(GaitError::Invalid(format!(
-                "the rigid-ground walk stopped ({status:?}) after {} steps",
-                count - 2
-            )));
+            return Err(GaitError::NotConverged {
+                pedestrian: 0,
+                reason: format!(
+                    "the rigid-ground walk stopped ({status:?}) after {} steps",
+                    count - 2
+                ),
+            });
         }
         let (steps, _, start) = run.first_walker();
         let (a, b) = (&steps[count - 2], &steps[count - 1]);
@@ -57,8 +61,11 @@ pub fn converge_start(
             });
         }
     }
-    Err(GaitError::Invalid(format!(
-        "the touch-down state still changed after {} steps",
-        c.max_steps
-    )))
+    Err(GaitError::NotConverged {
+        pedestrian: 0,
+        reason: format!(
+            "the touch-down state still changed after {} steps",
+            c.max_steps
+        ),
+    })
 }

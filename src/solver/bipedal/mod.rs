@@ -208,9 +208,12 @@ pub fn simulate(
         .map(|(i, p)| match p.initial {
             InitialConditions::Given => Ok(StartState::given(&p.params)),
             InitialConditions::Converged => {
-                converge_start(&p.params, settings).map_err(|e| GaitError::NotConverged {
-                    pedestrian: i,
-                    reason: e.to_string(),
+                converge_start(&p.params, settings).map_err(|e| match e {
+                    GaitError::NotConverged { reason, .. } => GaitError::NotConverged {
+                        pedestrian: i,
+                        reason,
+                    },
+                    other => other,
                 })
             }
         })

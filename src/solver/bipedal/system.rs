@@ -205,7 +205,7 @@ impl Walker {
         let mut y_trail = 0.0;
         if let Some((trail, lt0)) = &self.trail {
             let (yt, vt) = field.motion(&trail.phi, t, y);
-            let length = (com[0] - trail.x_m).hypot(com[1] - yt);
+            let length = norm(com[0] - trail.x_m, com[1] - yt);
             alpha = damping_transition(length, *lt0, self.p.rest_length_m);
             legs.trail = Some(leg_force(
                 com,
@@ -238,7 +238,7 @@ impl Walker {
         let rest = self.p.rest_length_m;
         let len = |c: &Contact| {
             let (h, _) = field.motion(&c.phi, t, y);
-            (s[0] - c.x_m).hypot(s[1] - h)
+            norm(s[0] - c.x_m, s[1] - h)
         };
         [
             len(&self.lead),
@@ -258,7 +258,7 @@ impl Walker {
         let lp = self.p.rest_length_m;
         if let Some((trail, _)) = &self.trail {
             let (h, _) = field.motion(&trail.phi, t, y);
-            return Some((s[0] - trail.x_m).hypot(s[1] - h) - lp);
+            return Some(norm(s[0] - trail.x_m, s[1] - h) - lp);
         }
         if !self.passed {
             return None;
@@ -266,7 +266,7 @@ impl Walker {
         Some(match self.p.foot_placement {
             FootPlacement::FixedStepLength => {
                 let xn = self.lead.x_m + self.p.step_length_m;
-                lp - (xn - s[0]).hypot(s[1] - field.height_at(xn, t, y))
+                lp - norm(xn - s[0], s[1] - field.height_at(xn, t, y))
             }
             FootPlacement::FixedAttackAngle => {
                 let xn = s[0] + lp * self.rule_cos;
@@ -542,7 +542,7 @@ impl Run {
                 st.vertical_velocity_mps,
                 0.0,
             ]);
-            let lt0 = (w.x0_m - x_trail).hypot(z - y_trail);
+            let lt0 = norm(w.x0_m - x_trail, z - y_trail);
             w.lead = Contact {
                 x_m: x_lead,
                 foot: Foot::Right,
@@ -756,7 +756,7 @@ impl Run {
         let (y_new, _) = self.field.motion(&phi, t, &self.y);
         let (yl, _) = self.field.motion(&w.lead.phi, t, &self.y);
         let (x, z) = (self.y[o], self.y[o + 1]);
-        let lt0 = (x - w.lead.x_m).hypot(z - yl);
+        let lt0 = norm(x - w.lead.x_m, z - yl);
         let foot = match w.lead.foot {
             Foot::Right => Foot::Left,
             Foot::Left => Foot::Right,
@@ -1031,6 +1031,12 @@ struct RkBuf<'a> {
     k3: &'a mut Vec<f64>,
     k4: &'a mut Vec<f64>,
     tmp: &'a mut Vec<f64>,
+}
+
+/// √(a² + b²) without libm's overflow-safe (and slower) hypot; lengths here are O(1 m).
+#[inline]
+fn norm(a: f64, b: f64) -> f64 {
+    (a * a + b * b).sqrt()
 }
 
 /// out = y + h k.
