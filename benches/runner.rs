@@ -19,19 +19,39 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
 fn run(study: &Path, out: &Path, threads: u32) -> (f64, f64, u64) {
     let _ = std::fs::remove_dir_all(out);
     let o = Command::new(env!("CARGO_BIN_EXE_stride"))
-        .args(["run", study.to_str().unwrap(), "-o", out.to_str().unwrap(), "--threads", &threads.to_string()])
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--threads",
+            &threads.to_string(),
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let dir = std::fs::read_dir(out).unwrap().next().unwrap().unwrap().path();
-    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
-    (m["wall_time_s"].as_f64().unwrap(), m["peak_rss_mb"].as_f64().unwrap_or(f64::NAN), m["runs"].as_u64().unwrap())
+    let dir = std::fs::read_dir(out)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    (
+        m["wall_time_s"].as_f64().unwrap(),
+        m["peak_rss_mb"].as_f64().unwrap_or(f64::NAN),
+        m["runs"].as_u64().unwrap(),
+    )
 }
 
 fn main() {
     let dir = std::env::temp_dir().join(format!("stride-bench-runner-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let runs: u64 = std::env::var("STRIDE_BENCH_RUNS").ok().and_then(|v| v.parse().ok()).unwrap_or(1_000_000);
+    let runs: u64 = std::env::var("STRIDE_BENCH_RUNS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1_000_000);
     let samples = runs / 1000;
     let cheap = write(
         &dir,

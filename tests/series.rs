@@ -12,15 +12,25 @@ fn channels(text: &str, name: &str) -> BTreeSet<String> {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let study = Study::from_text(&dir.join(format!("{name}.yaml")), text.to_string()).unwrap();
-    let opts = RunOptions { out: dir.clone(), threads: Some(1), series: true, shard: Shard::default(), resume: false };
+    let opts = RunOptions {
+        out: dir.clone(),
+        threads: Some(1),
+        series: true,
+        shard: Shard::default(),
+        resume: false,
+    };
     let report = run_study(&study, &opts).unwrap();
     assert_eq!(report.failed, 0);
     let t = read_dataset(&report.dir.join("series")).unwrap();
     assert!(t.len() > 1000, "{} series rows", t.len());
-    t.column("channel").unwrap().iter().filter_map(|v| match v {
-        Some(Value::Str(s)) => Some(s.clone()),
-        _ => None,
-    }).collect()
+    t.column("channel")
+        .unwrap()
+        .iter()
+        .filter_map(|v| match v {
+            Some(Value::Str(s)) => Some(s.clone()),
+            _ => None,
+        })
+        .collect()
 }
 
 #[test]
@@ -38,7 +48,17 @@ scenarios:
   - { name: walk, structure: platform, duration: 3.0, transient: 0.5, pedestrians: [{ cohort: ts1 }] }
 "#;
     let ch = channels(text, "bipedal");
-    for c in ["p0_x_m", "p0_z_m", "p0_grf_right_n", "p0_grf_left_n", "p0_grf_total_n", "p0_y_right_m", "p0_y_left_m", "p0_td", "p0_to"] {
+    for c in [
+        "p0_x_m",
+        "p0_z_m",
+        "p0_grf_right_n",
+        "p0_grf_left_n",
+        "p0_grf_total_n",
+        "p0_y_right_m",
+        "p0_y_left_m",
+        "p0_td",
+        "p0_to",
+    ] {
         assert!(ch.contains(c), "missing channel {c} in {ch:?}");
     }
 }
@@ -57,5 +77,8 @@ scenarios:
   - { name: walk, structure: b, pedestrians: [{ cohort: w }] }
 "#;
     let ch = channels(text, "modal");
-    assert!(ch.contains("a_mid_mps2") && ch.contains("y_mid_m"), "{ch:?}");
+    assert!(
+        ch.contains("a_mid_mps2") && ch.contains("y_mid_m"),
+        "{ch:?}"
+    );
 }

@@ -127,34 +127,67 @@ pub fn compare(study: &Study, runs: &Table, peds: &Table) -> Vec<CheckRow> {
 
 /// A plain-text table of the comparison.
 pub fn render(study: &Study, rows: &[CheckRow]) -> String {
-    let mut out = format!("{} ({})\n", study.spec.study.value, study.path.display());
-    out += &format!(
-        "  {:<4} {:<18} {:<26} {:<18} {:>9} {:>9} {:>8} {:>10}  {}\n",
-        "", "scenario", "selection", "metric", "expected", "got", "diff", "tolerance", "source"
-    );
-    for r in rows {
-        let (got, diff) = match r.got {
-            Some(g) => (
-                format!("{g:.4}"),
-                format!(
-                    "{:+.1}%",
-                    100.0 * (g - r.expected) / r.expected.abs().max(1e-12)
+    let cells: Vec<[String; 9]> = rows
+        .iter()
+        .map(|r| {
+            let (got, diff) = match r.got {
+                Some(g) => (
+                    format!("{g:.4}"),
+                    format!(
+                        "{:+.1}%",
+                        100.0 * (g - r.expected) / r.expected.abs().max(1e-12)
+                    ),
                 ),
-            ),
-            None => ("-".into(), "no runs".into()),
-        };
-        out += &format!(
-            "  {:<4} {:<18} {:<26} {:<18} {:>9.4} {:>9} {:>8} {:>10}  {}\n",
-            if r.pass { "ok" } else { "MISS" },
-            r.scenario,
-            r.selection,
-            r.metric,
-            r.expected,
-            got,
-            diff,
-            r.tolerance,
-            r.source
-        );
+                None => ("-".into(), "no runs".into()),
+            };
+            [
+                if r.pass { "ok" } else { "MISS" }.to_string(),
+                r.scenario.clone(),
+                r.selection.clone(),
+                r.metric.clone(),
+                format!("{:.4}", r.expected),
+                got,
+                diff,
+                r.tolerance.clone(),
+                r.source.clone(),
+            ]
+        })
+        .collect();
+    let header = [
+        "",
+        "scenario",
+        "selection",
+        "metric",
+        "expected",
+        "got",
+        "diff",
+        "tolerance",
+        "source",
+    ]
+    .map(String::from);
+    let mut width = [0usize; 9];
+    for row in std::iter::once(&header).chain(&cells) {
+        for (w, c) in width.iter_mut().zip(row) {
+            *w = (*w).max(c.chars().count());
+        }
+    }
+    let line = |row: &[String; 9]| {
+        let mut l = String::from(" ");
+        for (i, (c, w)) in row.iter().zip(width).enumerate() {
+            let pad = " ".repeat(w - c.chars().count());
+            // Numbers right-aligned, text left-aligned; the last column is not padded.
+            l += &match i {
+                4..=7 => format!(" {pad}{c}"),
+                8 => format!("  {c}"),
+                _ => format!(" {c}{pad}"),
+            };
+        }
+        l.trim_end().to_string() + "\n"
+    };
+    let mut out = format!("{} ({})\n", study.spec.study.value, study.path.display());
+    out += &line(&header);
+    for row in &cells {
+        out += &line(row);
     }
     let missed = rows.iter().filter(|r| !r.pass).count();
     out += &format!(
