@@ -218,6 +218,18 @@ fn bad_mode_shape_expression() {
 }
 
 #[test]
+fn unknown_law_name() {
+    assert_error(
+        "law.yaml",
+        "dlf: [0.4]",
+        "dlf: young-2010",
+        16,
+        "cohorts.walker.dlf.law",
+        "unknown name `young-2010`",
+    );
+}
+
+#[test]
 fn unknown_case_column() {
     let text = format!(
         "{BASE}cases:\n  columns: [cohorts.walker.weight]\n  rows:\n    - {{ label: a, values: [70] }}\n"

@@ -208,6 +208,7 @@ pub fn runs_schema(study: &Study) -> Schema {
     }
     s.push(("status".into(), Str));
     s.push(("error".into(), Str));
+    s.push(("warnings".into(), Str));
     let used: std::collections::BTreeSet<&str> = study
         .spec
         .scenarios
@@ -347,6 +348,9 @@ fn solve_bipedal(
     let response =
         bipedal::simulate(surface, &pedestrians, &settings, record).map_err(|e| e.to_string())?;
     let mut metrics = Row::new();
+    if !warnings.is_empty() {
+        metrics.push(("warnings".into(), Value::Str(warnings.join("; "))));
+    }
     if let (Surface::Modal(structure), Some((t0, t1))) = (surface, response.window) {
         let dt = response.dt_s;
         let (first, last) = ((t0 / dt).floor() as usize, (t1 / dt).ceil() as usize + 1);

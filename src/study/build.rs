@@ -226,6 +226,15 @@ pub fn validate(study: &Study) -> Result<(), StudyError> {
 pub fn check_bounds(path: &str, cells: &[Cell]) -> Option<String> {
     let segments: Vec<&str> = path.split('.').collect();
     let last = segments.last()?;
+    if let Some(known) = known_names(&segments) {
+        return cells.iter().find_map(|c| match c {
+            Cell::Str(name) if !known.contains(&name.as_str()) => Some(format!(
+                "unknown name `{name}` (known: {})",
+                known.join(", ")
+            )),
+            _ => None,
+        });
+    }
     RULES
         .iter()
         .filter(|r| r.key == *last && r.within.is_none_or(|w| segments.contains(&w)))
@@ -235,6 +244,22 @@ pub fn check_bounds(path: &str, cells: &[Cell]) -> Option<String> {
                 _ => None,
             })
         })
+}
+
+/// The names a named parameter accepts, by where it is written.
+fn known_names(segments: &[&str]) -> Option<Vec<&'static str>> {
+    let last = *segments.last()?;
+    let within = |s: &str| segments.contains(&s);
+    Some(match last {
+        "integrator" => vec!["rk4"],
+        "parameters" if within("smd") => SmdLaw::NAMES.to_vec(),
+        "law" if within("dlf") => DlfLaw::ALL.map(DlfLaw::name).to_vec(),
+        "law" if within("bipedal") => vec!["ruiz-2021", "ruiz-2022", "ruiz-2023", "lin-2023"],
+        "foot_placement" => vec!["fixed_step_length", "fixed_attack_angle"],
+        "initial_conditions" => vec!["given", "converge"],
+        "class" if within("stream") => crowd::CLASSES.to_vec(),
+        _ => return None,
+    })
 }
 
 fn check_references(study: &Study) -> Result<(), StudyError> {

@@ -134,6 +134,17 @@ impl Study {
             StudyError::new(path, loc, key, msg).with_source(&text)
         };
 
+        // A law written as a plain name (`dlf: young-2001`) is located where `dlf` is.
+        for c in spec.cohorts.values_mut() {
+            if let Some(d) = &mut c.dlf {
+                let loc = spec::loc_of(d);
+                if let spec::DlfSpec::Law(p) = &mut d.value
+                    && p.loc.line == 0
+                {
+                    p.loc = loc;
+                }
+            }
+        }
         // Record every param's path, then turn case columns into case params.
         spec.visit("", &mut |_| {});
         let cases = load_cases(path, &text, &mut spec)?;
