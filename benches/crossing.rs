@@ -1,8 +1,14 @@
-//! Whole crossings with the solver's common cases. Target: ≤ 50 ns per step for one mode and
-//! one MF or SMD pedestrian. Criterion's element throughput is steps per second.
+//! Whole crossings with the solver's common cases. Target (issue 2): ≤ 50 ns per step for one
+//! mode and one MF or SMD pedestrian. Criterion's element throughput is steps per second.
+//!
+//! The shapes are tabulated once before timing (`ModeShape::Sampled`), as the study runner
+//! does; `setup/eq44_tabulate` times that one-off cost on its own.
 //!
 //! - Aberfeldy (Table 18): 63 m at 1.404 m/s ≈ 44.9 s, 44 872 steps at dt 1e-3, MF and SMD.
 //! - Złotnicka group of 16 SMD pedestrians (Fig. 45): 68 m at 1.51 m/s, 45 033 steps.
+//! - A crowd on Aberfeldy: 100 pedestrians (MF and SMD alternating) arriving about every 3 s,
+//!   ≈ 15 on the structure at a time, 345 s: the per-step cost should follow the ≈ 15 on the
+//!   structure, not the 100 created.
 
 #[path = "../tests/linear_support/mod.rs"]
 mod linear_support;
@@ -10,43 +16,78 @@ mod linear_support;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use linear_support::{aberfeldy, group, zlotnicka};
 use std::hint::black_box;
+use stride::pedestrian::linear::LinearPedestrian;
 use stride::solver::modal::{SolverSettings, solve};
+use stride::structure::{ModeShape, SHAPE_DX_M, Structure};
+
+/// `structure` with every shape replaced by its table, as the study runner passes it.
+fn sampled(mut structure: Structure) -> Structure {
+    for mode in &mut structure.modes {
+        mode.shape = ModeShape::Sampled(mode.shape.tabulate(structure.length_m, SHAPE_DX_M));
+    }
+    structure
+}
+
+/// 100 pedestrians with headways 1–5 s (mean 3 s by a deterministic low-discrepancy jitter), MF and SMD
+/// alternating, each at 1.56 Hz and 1.404 m/s.
+fn crowd() -> Vec<LinearPedestrian> {
+    (0..100)
+        .map(|k| {
+            let jitter = (f64::from(k) * 0.618_034).fract();
+            LinearPedestrian {
+                enter_at_s: 3.0 * f64::from(k) + 2.0 * jitter,
+                ..group(80.0, 1, 1.56, 1.404, 0.26, k % 2 == 1)
+            }
+        })
+        .collect()
+}
 
 fn crossing(c: &mut Criterion) {
     let settings = SolverSettings::default();
     let cases = [
         (
             "aberfeldy_mf",
-            aberfeldy(),
-            group(80.0, 1, 1.56, 1.404, 0.26, false),
+            sampled(aberfeldy()),
+            vec![group(80.0, 1, 1.56, 1.404, 0.26, false)],
         ),
         (
             "aberfeldy_smd",
-            aberfeldy(),
-            group(80.0, 1, 1.56, 1.404, 0.27, true),
+            sampled(aberfeldy()),
+            vec![group(80.0, 1, 1.56, 1.404, 0.27, true)],
         ),
         (
             "zlotnicka_smd_16",
-            zlotnicka(),
-            group(72.3, 16, 2.07, 1.51, 0.273, true),
+            sampled(zlotnicka()),
+            vec![group(72.3, 16, 2.07, 1.51, 0.273, true)],
         ),
+        ("aberfeldy_crowd_100", sampled(aberfeldy()), crowd()),
     ];
     let mut bench = c.benchmark_group("crossing");
-    for (name, structure, walker) in cases {
-        let steps = (structure.length_m / walker.speed_mps / settings.dt_s).ceil() as u64;
-        bench.throughput(Throughput::Elements(steps));
+    bench.sample_size(10);
+    for (name, structure, walkers) in cases {
+        let steps = solve(&structure, &walkers, &settings)
+            .expect("benchmark case solves")
+            .points[0]
+            .acceleration_mps2
+            .len()
+            - 1;
+        bench.throughput(Throughput::Elements(steps as u64));
         bench.bench_function(name, |b| {
-            b.iter(|| {
-                solve(
-                    black_box(&structure),
-                    std::slice::from_ref(&walker),
-                    &settings,
-                )
-            })
+            b.iter(|| solve(black_box(&structure), &walkers, &settings))
         });
     }
     bench.finish();
 }
 
-criterion_group!(benches, crossing);
+fn setup(c: &mut Criterion) {
+    let structure = aberfeldy();
+    let mut bench = c.benchmark_group("setup");
+    bench.sample_size(10);
+    bench.bench_function("eq44_tabulate", |b| {
+        b.iter(|| black_box(&structure).shape_tables())
+    });
+    bench.finish();
+}
+
+criterion_group!(benches, crossing, setup);
 criterion_main!(benches);

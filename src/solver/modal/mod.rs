@@ -1,0 +1,331 @@
+//! Coupled modal integrator for MF/SMD pedestrians: all modes and all pedestrian DOFs of the
+//! Pfeil et al. (2014) system, Eqs. 11–17, integrated together at a fixed step.
+//!
+//! Per mode i and SMD group p, with z and y upward (MODELS.md "Axes and signs"), so the
+//! structure carries −F(t):
+//!
+//! - structure: m_i ÿ_i + c_i ẏ_i + k_i y_i = Σ_p φ_i(x_p) [c_p (u̇_p − u̇_s) + k_p (u_p − u_s) − F_p(t)]
+//!   (Eqs. 14–15 with F_int of Eq. 11),
+//! - body: m_p ü_p + c_p (u̇_p − u̇_s) + k_p (u_p − u_s) = 0 (Eq. 12), u_s = Σ_i φ_i(x_p) y_i (Eq. 13).
+//!
+//! An MF group has null body parameters (Sec. 3.1) and no DOF. Off the structure a group has
+//! φ = 0: it neither loads nor couples, so the step loop ([`kernel`]) only visits the groups
+//! on the structure during the step (an active set ordered by entry time), and specialises
+//! the loops over modes at compile time for one to three modes.
+
+mod kernel;
+
+use crate::metrics::Series;
+use crate::pedestrian::linear::{Body, HarmonicSum, LinearPedestrian, Pacing};
+use crate::structure::{ShapeTable, Structure};
+use std::ops::Range;
+
+/// Time-stepping scheme.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Integrator {
+    /// Classical 4th-order Runge–Kutta; the load and the shapes are sampled at t, t + h/2 and
+    /// t + h. Stable for ω h < 2.8; the solver refuses ω h ≥ 2.
+    Rk4,
+}
+
+/// How to integrate one run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolverSettings {
+    /// Fixed time step h, s (1e-3 reproduces the thesis figures, MODELS.md).
+    pub dt_s: f64,
+    /// Time-stepping scheme.
+    pub integrator: Integrator,
+    /// Extra time after the last group has left the path, s (free decay, as in Fig. 41).
+    pub tail_s: f64,
+    /// Fixed simulated time from t = 0, s, instead of "until the last group has left + tail";
+    /// required when a group stands still.
+    pub duration_s: Option<f64>,
+    /// Also return the full time histories as a [`Series`].
+    pub record_series: bool,
+}
+
+impl Default for SolverSettings {
+    /// RK4 at 1 ms, no tail, no fixed duration, no series.
+    fn default() -> Self {
+        Self {
+            dt_s: 1e-3,
+            integrator: Integrator::Rk4,
+            tail_s: 0.0,
+            duration_s: None,
+            record_series: false,
+        }
+    }
+}
+
+/// Acceleration history at one response point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointResponse {
+    /// Response point name (as in the structure).
+    pub name: String,
+    /// Vertical acceleration Σ_i φ_i(x_r) ÿ_i at t = n·dt, n = 0..=steps, m/s².
+    pub acceleration_mps2: Vec<f64>,
+}
+
+/// What a group experienced.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PedestrianResponse {
+    /// Largest |ü_p| of the SMD body while on the structure, m/s²; None for MF. u_p of Eq. 12
+    /// is the body's own (absolute) interaction displacement, so ü_p is its acceleration.
+    pub body_acceleration_max_mps2: Option<f64>,
+}
+
+/// Result of one crossing.
+#[derive(Clone, Debug)]
+pub struct ModalResponse {
+    /// Sample interval (the step), s.
+    pub dt_s: f64,
+    /// Sample ranges during which at least one group is on the structure (sorted, disjoint):
+    /// the window of a_max and a_rms.
+    pub window: Vec<Range<usize>>,
+    /// One history per response point, in structure order.
+    pub points: Vec<PointResponse>,
+    /// One entry per group, in input order.
+    pub pedestrians: Vec<PedestrianResponse>,
+    /// t, then per point `a_<name>_mps2` and `y_<name>_m`, then per mode `y_mode<i>_m`
+    /// (1-based), when [`SolverSettings::record_series`] is set.
+    pub series: Option<Series>,
+}
+
+/// Most samples a run may produce per channel (≈ 1.6 GB of f64), to fail early on a typo.
+const MAX_SAMPLES: f64 = 2e8;
+
+/// Largest ω h accepted for RK4 (its stability limit on the imaginary axis is 2.83).
+const MAX_OMEGA_DT: f64 = 2.0;
+
+/// Integrate `pedestrians` crossing `structure` from t = 0, everything at rest.
+pub fn solve(
+    structure: &Structure,
+    pedestrians: &[LinearPedestrian],
+    settings: &SolverSettings,
+) -> Result<ModalResponse, String> {
+    let model = Model::new(structure, pedestrians, settings)?;
+    let end_s = run_end_s(structure.length_m, pedestrians, settings)?;
+    let steps = (end_s / settings.dt_s - 1e-9).ceil().max(1.0);
+    if steps > MAX_SAMPLES {
+        return Err(format!(
+            "{steps:.0} steps of {} s exceed the limit of {MAX_SAMPLES:.0}",
+            settings.dt_s
+        ));
+    }
+    let window = window(
+        structure.length_m,
+        pedestrians,
+        settings.dt_s,
+        steps as usize,
+    );
+    match settings.integrator {
+        Integrator::Rk4 => kernel::run_rk4(&model, steps as usize, window, settings.record_series),
+    }
+}
+
+fn run_end_s(
+    length_m: f64,
+    pedestrians: &[LinearPedestrian],
+    settings: &SolverSettings,
+) -> Result<f64, String> {
+    if let Some(d) = settings.duration_s {
+        return if d.is_finite() && d > 0.0 {
+            Ok(d)
+        } else {
+            Err(format!("duration must be positive, got {d} s"))
+        };
+    }
+    if !(settings.tail_s.is_finite() && settings.tail_s >= 0.0) {
+        return Err(format!("tail must be ≥ 0 s, got {} s", settings.tail_s));
+    }
+    let last_off = pedestrians
+        .iter()
+        .map(|p| p.on_interval_s(length_m).1)
+        .fold(f64::NEG_INFINITY, f64::max);
+    if last_off == f64::INFINITY {
+        Err("a pedestrian stands still (speed 0) and never leaves: set a duration".into())
+    } else if last_off == f64::NEG_INFINITY {
+        Err("no pedestrians: set a duration to simulate the structure alone".into())
+    } else {
+        Ok(last_off + settings.tail_s)
+    }
+}
+
+/// Union of the groups' on-structure intervals as sample ranges within 0..=steps.
+fn window(
+    length_m: f64,
+    pedestrians: &[LinearPedestrian],
+    dt_s: f64,
+    steps: usize,
+) -> Vec<Range<usize>> {
+    let mut ranges: Vec<Range<usize>> = pedestrians
+        .iter()
+        .filter_map(|p| {
+            let (on, off) = p.on_interval_s(length_m);
+            let start = (on / dt_s - 1e-9).ceil() as usize;
+            let end = ((off / dt_s + 1e-9).floor().min(steps as f64) as usize) + 1;
+            (start < end).then_some(start..end)
+        })
+        .collect();
+    ranges.sort_by_key(|r| r.start);
+    let mut merged: Vec<Range<usize>> = Vec::with_capacity(ranges.len());
+    for r in ranges {
+        match merged.last_mut() {
+            Some(last) if r.start <= last.end => last.end = last.end.max(r.end),
+            _ => merged.push(r),
+        }
+    }
+    merged
+}
+
+/// SMD body of a group as the step loop needs it: N m_p, N c_p, N k_p (Eq. 12).
+#[derive(Clone, Copy, Debug)]
+struct BodyCoefficients {
+    mass_kg: f64,
+    damping_n_s_per_m: f64,
+    stiffness_n_per_m: f64,
+}
+
+/// One validated group, with its on-structure interval.
+struct Group {
+    /// N M g, N.
+    weight_n: f64,
+    load: HarmonicSum,
+    pacing: Pacing,
+    enter_at_s: f64,
+    x0_m: f64,
+    speed_mps: f64,
+    on_s: f64,
+    off_s: f64,
+    /// None for MF.
+    body: Option<BodyCoefficients>,
+}
+
+/// One validated mode: m_i, c_i, k_i of Eq. 14 and its shape sampled along the path.
+struct ModeCoefficients {
+    mass_kg: f64,
+    damping_n_s_per_m: f64,
+    stiffness_n_per_m: f64,
+    table: ShapeTable,
+}
+
+/// The validated linear system (Eqs. 12–16), ready for the step loop.
+struct Model {
+    dt_s: f64,
+    modes: Vec<ModeCoefficients>,
+    groups: Vec<Group>,
+    /// Per response point, φ_i(x_r) for each mode i.
+    point_phi: Vec<Vec<f64>>,
+    point_names: Vec<String>,
+}
+
+impl Model {
+    fn new(
+        structure: &Structure,
+        pedestrians: &[LinearPedestrian],
+        settings: &SolverSettings,
+    ) -> Result<Self, String> {
+        let dt_s = settings.dt_s;
+        if !(dt_s.is_finite() && dt_s > 0.0) {
+            return Err(format!("time step must be positive, got {dt_s} s"));
+        }
+        let length = structure.length_m;
+        if !(length.is_finite() && length > 0.0) {
+            return Err(format!("structure length must be positive, got {length} m"));
+        }
+        let mut omega_max: f64 = 0.0;
+        for (i, m) in structure.modes.iter().enumerate() {
+            let ok = m.mass_kg > 0.0 && m.frequency_hz > 0.0 && m.damping_ratio >= 0.0;
+            if !(ok
+                && m.mass_kg.is_finite()
+                && m.frequency_hz.is_finite()
+                && m.damping_ratio.is_finite())
+            {
+                return Err(format!(
+                    "mode {}: mass and frequency must be positive and damping ≥ 0, got {} kg, {} Hz, {}",
+                    i + 1,
+                    m.mass_kg,
+                    m.frequency_hz,
+                    m.damping_ratio
+                ));
+            }
+            omega_max = omega_max.max(m.omega());
+        }
+        let tables = structure.shape_tables();
+        if let Some(i) = tables.iter().position(ShapeTable::has_non_finite) {
+            return Err(format!(
+                "mode {}: the shape is not finite somewhere on 0–{length} m",
+                i + 1
+            ));
+        }
+        if let Some(p) = structure
+            .points
+            .iter()
+            .find(|p| !(p.x_m >= 0.0 && p.x_m <= length))
+        {
+            return Err(format!(
+                "response point {} at {} m is outside the path 0–{length} m",
+                p.name, p.x_m
+            ));
+        }
+        let mut groups = Vec::with_capacity(pedestrians.len());
+        for (i, p) in pedestrians.iter().enumerate() {
+            p.validate(length)
+                .map_err(|e| format!("pedestrian {i}: {e}"))?;
+            let n = f64::from(p.count);
+            let body = match p.body {
+                Body::Force => None,
+                Body::Smd(b) => {
+                    omega_max = omega_max.max((b.stiffness_n_per_m / b.mass_kg).sqrt());
+                    Some(BodyCoefficients {
+                        mass_kg: n * b.mass_kg,
+                        damping_n_s_per_m: n * b.damping_n_s_per_m,
+                        stiffness_n_per_m: n * b.stiffness_n_per_m,
+                    })
+                }
+            };
+            let (on_s, off_s) = p.on_interval_s(length);
+            groups.push(Group {
+                weight_n: p.weight_n(),
+                load: HarmonicSum::new(&p.harmonics),
+                pacing: p.pacing.clone(),
+                enter_at_s: p.enter_at_s,
+                x0_m: p.x0_m,
+                speed_mps: p.speed_mps,
+                on_s,
+                off_s,
+                body,
+            });
+        }
+        if omega_max * dt_s >= MAX_OMEGA_DT {
+            return Err(format!(
+                "time step {dt_s} s is too large for the fastest oscillator ({:.3} Hz): need dt < {:.3e} s",
+                omega_max / std::f64::consts::TAU,
+                MAX_OMEGA_DT / omega_max
+            ));
+        }
+        let point_phi = structure
+            .points
+            .iter()
+            .map(|p| tables.iter().map(|t| t.value(p.x_m)).collect())
+            .collect();
+        let modes = structure
+            .modes
+            .iter()
+            .zip(tables)
+            .map(|(m, table)| ModeCoefficients {
+                mass_kg: m.mass_kg,
+                damping_n_s_per_m: m.damping_n_s_per_m(),
+                stiffness_n_per_m: m.stiffness_n_per_m(),
+                table,
+            })
+            .collect();
+        Ok(Self {
+            dt_s,
+            modes,
+            groups,
+            point_phi,
+            point_names: structure.points.iter().map(|p| p.name.clone()).collect(),
+        })
+    }
+}
