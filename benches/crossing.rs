@@ -6,6 +6,8 @@
 //!
 //! - Aberfeldy (Table 18): 63 m at 1.404 m/s ≈ 44.9 s, 44 872 steps at dt 1e-3, MF and SMD.
 //! - Złotnicka group of 16 SMD pedestrians (Fig. 45): 68 m at 1.51 m/s, 45 033 steps.
+//! - Each case with RK4 and, as `<case>_exact`, with the exact propagator (one sample per
+//!   step; within 0.1 % of RK4 at dt 1e-4, tests/linear_exact.rs).
 //! - A crowd on Aberfeldy: 100 pedestrians (MF and SMD alternating) arriving about every 3 s,
 //!   ≈ 15 on the structure at a time, 345 s: the per-step cost should follow the ≈ 15 on the
 //!   structure, not the 100 created.
@@ -17,7 +19,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use linear_support::{aberfeldy, group, zlotnicka};
 use std::hint::black_box;
 use stride::pedestrian::linear::LinearPedestrian;
-use stride::solver::modal::{SolverSettings, solve};
+use stride::solver::modal::{Integrator, SolverSettings, solve};
 use stride::structure::{ModeShape, SHAPE_DX_M, Structure};
 
 /// `structure` with every shape replaced by its table, as the study runner passes it.
@@ -43,7 +45,6 @@ fn crowd() -> Vec<LinearPedestrian> {
 }
 
 fn crossing(c: &mut Criterion) {
-    let settings = SolverSettings::default();
     let cases = [
         (
             "aberfeldy_mf",
@@ -65,16 +66,22 @@ fn crossing(c: &mut Criterion) {
     let mut bench = c.benchmark_group("crossing");
     bench.sample_size(10);
     for (name, structure, walkers) in cases {
-        let steps = solve(&structure, &walkers, &settings)
-            .expect("benchmark case solves")
-            .points[0]
-            .acceleration_mps2
-            .len()
-            - 1;
-        bench.throughput(Throughput::Elements(steps as u64));
-        bench.bench_function(name, |b| {
-            b.iter(|| solve(black_box(&structure), &walkers, &settings))
-        });
+        for (suffix, integrator) in [("", Integrator::Rk4), ("_exact", Integrator::Exact)] {
+            let settings = SolverSettings {
+                integrator,
+                ..SolverSettings::default()
+            };
+            let steps = solve(&structure, &walkers, &settings)
+                .expect("benchmark case solves")
+                .points[0]
+                .acceleration_mps2
+                .len()
+                - 1;
+            bench.throughput(Throughput::Elements(steps as u64));
+            bench.bench_function(format!("{name}{suffix}"), |b| {
+                b.iter(|| solve(black_box(&structure), &walkers, &settings))
+            });
+        }
     }
     bench.finish();
 }

@@ -11,7 +11,8 @@
 //!   group's inputs at the end of a step are reused at the start of the next, and nothing is
 //!   allocated per step.
 
-use super::{BodyCoefficients, Group, ModalResponse, ModeCoefficients, Model};
+use super::exact::{self, BodyPropagator};
+use super::{BodyCoefficients, Group, Integrator, ModalResponse, ModeCoefficients, Model};
 use super::{PedestrianResponse, PointResponse};
 use crate::metrics::Series;
 use crate::pedestrian::linear::Pacing;
@@ -23,7 +24,7 @@ const RESYNC_HALF_STEPS: u64 = 1024;
 
 /// A vector over the modes. Fixed-size arrays let the compiler unroll the mode loops; the
 /// heap vector serves any other count.
-trait ModeVector: Clone {
+pub(super) trait ModeVector: Clone {
     /// The vector with `f(i)` for mode i of `modes`.
     fn from_fn(modes: usize, f: impl FnMut(usize) -> f64) -> Self;
     fn values(&self) -> &[f64];
@@ -64,7 +65,7 @@ impl ModeVector for Vec<f64> {
 
 /// Σ_i a_i b_i (e.g. u_s = Σ_i φ_i y_i, Eq. 13).
 #[inline(always)]
-fn dot<V: ModeVector>(a: &V, b: &V) -> f64 {
+pub(super) fn dot<V: ModeVector>(a: &V, b: &V) -> f64 {
     a.values().iter().zip(b.values()).map(|(x, y)| x * y).sum()
 }
 
@@ -85,7 +86,7 @@ fn add_scaled<V: ModeVector>(acc: &mut V, a: f64, d: &V) {
 }
 
 /// sin φ, cos φ of one group's load phase at successive half steps, t = k h/2.
-struct PhaseClock {
+pub(super) struct PhaseClock {
     k: u64,
     sin: f64,
     cos: f64,
@@ -133,24 +134,31 @@ impl PhaseClock {
 }
 
 /// SMD body state of an active group: the state (u_p, u̇_p) of Eq. 12, the state of the
-/// current RK4 stage and the weighted sum of the stage derivatives.
-struct BodyState {
-    damping_n_s_per_m: f64,
-    stiffness_n_per_m: f64,
-    inv_mass_per_kg: f64,
-    u_m: f64,
-    w_mps: f64,
-    stage_u_m: f64,
-    stage_w_mps: f64,
+/// current RK4 stage (the free-motion predictor in the exact scheme) and the weighted sum of
+/// the stage derivatives.
+pub(super) struct BodyState {
+    pub(super) coefficients: BodyCoefficients,
+    pub(super) damping_n_s_per_m: f64,
+    pub(super) stiffness_n_per_m: f64,
+    pub(super) inv_mass_per_kg: f64,
+    pub(super) u_m: f64,
+    pub(super) w_mps: f64,
+    pub(super) stage_u_m: f64,
+    pub(super) stage_w_mps: f64,
     sum_du_mps: f64,
     sum_dw_mps2: f64,
+    /// Exact scheme: the body's forcing (c_p u̇_s + k_p u_s)/m_p at the step start, m/s².
+    pub(super) forcing_mps2: f64,
+    /// Exact scheme: the body's step propagator, made on first use.
+    pub(super) propagator: Option<BodyPropagator>,
     /// Largest |ü_p| at the samples while on the structure, m/s².
-    max_acceleration_mps2: f64,
+    pub(super) max_acceleration_mps2: f64,
 }
 
 impl BodyState {
     fn at_rest(b: BodyCoefficients) -> Self {
         Self {
+            coefficients: b,
             damping_n_s_per_m: b.damping_n_s_per_m,
             stiffness_n_per_m: b.stiffness_n_per_m,
             inv_mass_per_kg: 1.0 / b.mass_kg,
@@ -160,24 +168,26 @@ impl BodyState {
             stage_w_mps: 0.0,
             sum_du_mps: 0.0,
             sum_dw_mps2: 0.0,
+            forcing_mps2: 0.0,
+            propagator: None,
             max_acceleration_mps2: 0.0,
         }
     }
 }
 
 /// A group on the structure during the current step.
-struct Walker<'a, V> {
+pub(super) struct Walker<'a, V> {
     /// Position of the group in the input.
     index: usize,
     group: &'a Group,
     clock: PhaseClock,
     /// φ_i(x_p) at the step's start, middle and end; zero where the group is off.
-    phi: [V; 3],
+    pub(super) phi: [V; 3],
     /// Load on the structure −N F_p(t) at the same instants (Eq. 3), N; zero where off.
-    force_n: [f64; 3],
-    on_at_start: bool,
+    pub(super) force_n: [f64; 3],
+    pub(super) on_at_start: bool,
     on_at_end: bool,
-    body: Option<BodyState>,
+    pub(super) body: Option<BodyState>,
 }
 
 impl<'a, V: ModeVector> Walker<'a, V> {
@@ -222,6 +232,14 @@ impl<'a, V: ModeVector> Walker<'a, V> {
             self.force_n[slot] = 0.0;
         }
         on
+    }
+
+    /// Sample the end of the step only (the exact scheme needs no middle).
+    #[inline(always)]
+    pub(super) fn sample_end(&mut self, half_dt_s: f64, modes: &[ModeCoefficients]) {
+        self.clock.advance(self.group, half_dt_s);
+        self.clock.advance(self.group, half_dt_s);
+        self.on_at_end = self.sample(2, half_dt_s, modes);
     }
 
     /// Sample the middle and the end of the step.
@@ -281,6 +299,12 @@ impl<'a, V: ModeVector> Walker<'a, V> {
             (b.stage_u_m, b.stage_w_mps) = (b.u_m, b.w_mps);
             (b.sum_du_mps, b.sum_dw_mps2) = (0.0, 0.0);
         }
+        self.next_step();
+    }
+
+    /// The end inputs become the next step's start inputs.
+    #[inline(always)]
+    pub(super) fn next_step(&mut self) {
         self.phi.swap(0, 2);
         self.force_n.swap(0, 2);
         self.on_at_start = self.on_at_end;
@@ -292,25 +316,29 @@ impl<'a, V: ModeVector> Walker<'a, V> {
 }
 
 /// What the step loop produces, before it is named.
-struct Outputs {
+pub(super) struct Outputs {
     accelerations: Vec<Vec<f64>>,
     body_max: Vec<Option<f64>>,
     series: Option<Series>,
 }
 
-/// Integrate `model` over `steps` steps with RK4 (loads and shapes sampled at t, t + h/2,
-/// t + h) and name the outputs.
-pub(super) fn run_rk4(
+/// Integrate `model` over `steps` steps with `integrator` and name the outputs.
+pub(super) fn run(
     model: &Model,
+    integrator: Integrator,
     steps: usize,
     window: Vec<Range<usize>>,
     record_series: bool,
 ) -> Result<ModalResponse, String> {
-    let out = match model.modes.len() {
-        1 => step_loop::<[f64; 1]>(model, steps, record_series),
-        2 => step_loop::<[f64; 2]>(model, steps, record_series),
-        3 => step_loop::<[f64; 3]>(model, steps, record_series),
-        _ => step_loop::<Vec<f64>>(model, steps, record_series),
+    let out = match (integrator, model.modes.len()) {
+        (Integrator::Rk4, 1) => step_loop::<[f64; 1]>(model, steps, record_series),
+        (Integrator::Rk4, 2) => step_loop::<[f64; 2]>(model, steps, record_series),
+        (Integrator::Rk4, 3) => step_loop::<[f64; 3]>(model, steps, record_series),
+        (Integrator::Rk4, _) => step_loop::<Vec<f64>>(model, steps, record_series),
+        (Integrator::Exact, 1) => exact::step_loop::<[f64; 1]>(model, steps, record_series),
+        (Integrator::Exact, 2) => exact::step_loop::<[f64; 2]>(model, steps, record_series),
+        (Integrator::Exact, 3) => exact::step_loop::<[f64; 3]>(model, steps, record_series),
+        (Integrator::Exact, _) => exact::step_loop::<Vec<f64>>(model, steps, record_series),
     }?;
     Ok(ModalResponse {
         dt_s: model.dt_s,
@@ -376,6 +404,7 @@ impl<V: ModeVector> Modal<V> {
     }
 }
 
+/// RK4 with loads and shapes sampled at t, t + h/2 and t + h.
 fn step_loop<V: ModeVector>(
     model: &Model,
     steps: usize,
@@ -390,15 +419,8 @@ fn step_loop<V: ModeVector>(
         damping: V::from_fn(m, |i| modes[i].damping_n_s_per_m),
         stiffness: V::from_fn(m, |i| modes[i].stiffness_n_per_m),
     };
-    let groups = &model.groups;
     let mut recorder = Recorder::<V>::new(model, steps, record_series);
-    let mut body_max: Vec<Option<f64>> = groups.iter().map(|g| g.body.map(|_| 0.0)).collect();
-    // Groups not yet on, latest entry first so the next one to enter is last.
-    let mut pending: Vec<usize> = (0..groups.len()).collect();
-    pending.sort_by(|&a, &b| groups[b].on_s.total_cmp(&groups[a].on_s));
-    let mut active: Vec<Walker<'_, V>> = Vec::new();
-    // Earliest exit among the active groups, s.
-    let mut retire_after_s = f64::INFINITY;
+    let mut set = ActiveSet::new(model);
     let zeros = V::from_fn(m, |_| 0.0);
     let (mut y, mut v) = (zeros.clone(), zeros.clone());
     let (mut ys, mut vs, mut ydd) = (zeros.clone(), zeros.clone(), zeros.clone());
@@ -406,29 +428,10 @@ fn step_loop<V: ModeVector>(
     for step in 0..=steps {
         let k = 2 * step as u64;
         let t_s = k as f64 * half;
-        if retire_after_s < t_s {
-            active.retain(|w| {
-                let on = w.group.off_s >= t_s;
-                if !on {
-                    body_max[w.index] = w.body_max();
-                }
-                on
-            });
-            retire_after_s = active
-                .iter()
-                .map(|w| w.group.off_s)
-                .fold(f64::INFINITY, f64::min);
-        }
         let step_end_s = (k + 2) as f64 * half;
-        while let Some(&i) = pending.last()
-            && groups[i].on_s <= step_end_s
-        {
-            pending.pop();
-            active.push(Walker::new(i, &groups[i], k, half, modes));
-            retire_after_s = retire_after_s.min(groups[i].off_s);
-        }
-
-        modal.stage(&mut active, 0, &y, &v, half, 1.0, true, &mut ydd);
+        set.update(k, half, modes);
+        let active = &mut set.active;
+        modal.stage(active, 0, &y, &v, half, 1.0, true, &mut ydd);
         recorder.record(t_s, &y, &ydd);
         if step == steps {
             break;
@@ -442,16 +445,7 @@ fn step_loop<V: ModeVector>(
         axpy(&mut vs, &v, half, &ydd);
         // Stages 2–4: (input slot, RK4 weight, offset of the following stage).
         for (slot, weight, next_dt_s) in [(1, 2.0, half), (1, 2.0, h), (2, 1.0, 0.0)] {
-            modal.stage(
-                &mut active,
-                slot,
-                &ys,
-                &vs,
-                next_dt_s,
-                weight,
-                false,
-                &mut ydd,
-            );
+            modal.stage(active, slot, &ys, &vs, next_dt_s, weight, false, &mut ydd);
             add_scaled(&mut sum_y, weight, &vs);
             add_scaled(&mut sum_v, weight, &ydd);
             axpy(&mut next, &y, next_dt_s, &vs);
@@ -471,18 +465,77 @@ fn step_loop<V: ModeVector>(
             ));
         }
     }
-    for w in &active {
-        body_max[w.index] = w.body_max();
+    Ok(recorder.finish(set))
+}
+
+/// The groups on the structure during the current step: fed from the groups not yet on, in
+/// entry order, and pruned once a group has left, keeping its body peak.
+pub(super) struct ActiveSet<'a, V> {
+    groups: &'a [Group],
+    /// Groups not yet on, latest entry first so the next one to enter is last.
+    pending: Vec<usize>,
+    pub(super) active: Vec<Walker<'a, V>>,
+    /// Earliest exit among the active groups, s.
+    retire_after_s: f64,
+    body_max: Vec<Option<f64>>,
+}
+
+impl<'a, V: ModeVector> ActiveSet<'a, V> {
+    pub(super) fn new(model: &'a Model) -> Self {
+        let groups = &model.groups[..];
+        let mut pending: Vec<usize> = (0..groups.len()).collect();
+        pending.sort_by(|&a, &b| groups[b].on_s.total_cmp(&groups[a].on_s));
+        Self {
+            groups,
+            pending,
+            active: Vec::new(),
+            retire_after_s: f64::INFINITY,
+            body_max: groups.iter().map(|g| g.body.map(|_| 0.0)).collect(),
+        }
     }
-    Ok(Outputs {
-        accelerations: recorder.accelerations,
-        body_max,
-        series: recorder.series,
-    })
+
+    /// Make the set that of the step starting at half step `k`: drop the groups that left
+    /// before its start, add those that enter by its end (inputs sampled at its start).
+    #[inline(always)]
+    pub(super) fn update(&mut self, k: u64, half_dt_s: f64, modes: &[ModeCoefficients]) {
+        let t_s = k as f64 * half_dt_s;
+        if self.retire_after_s < t_s {
+            let body_max = &mut self.body_max;
+            self.active.retain(|w| {
+                let on = w.group.off_s >= t_s;
+                if !on {
+                    body_max[w.index] = w.body_max();
+                }
+                on
+            });
+            self.retire_after_s = self
+                .active
+                .iter()
+                .map(|w| w.group.off_s)
+                .fold(f64::INFINITY, f64::min);
+        }
+        let step_end_s = (k + 2) as f64 * half_dt_s;
+        while let Some(&i) = self.pending.last()
+            && self.groups[i].on_s <= step_end_s
+        {
+            self.pending.pop();
+            let group = &self.groups[i];
+            self.active.push(Walker::new(i, group, k, half_dt_s, modes));
+            self.retire_after_s = self.retire_after_s.min(group.off_s);
+        }
+    }
+
+    /// Largest |ü_p| of every group (None for MF), in input order.
+    fn body_max(mut self) -> Vec<Option<f64>> {
+        for w in &self.active {
+            self.body_max[w.index] = w.body_max();
+        }
+        self.body_max
+    }
 }
 
 /// Collects the outputs sample by sample.
-struct Recorder<V> {
+pub(super) struct Recorder<V> {
     /// Per response point, φ_i(x_r).
     point_phi: Vec<V>,
     accelerations: Vec<Vec<f64>>,
@@ -490,7 +543,7 @@ struct Recorder<V> {
 }
 
 impl<V: ModeVector> Recorder<V> {
-    fn new(model: &Model, steps: usize, record_series: bool) -> Self {
+    pub(super) fn new(model: &Model, steps: usize, record_series: bool) -> Self {
         let samples = steps + 1;
         let m = model.modes.len();
         let series = record_series.then(|| {
@@ -518,9 +571,18 @@ impl<V: ModeVector> Recorder<V> {
         }
     }
 
+    /// The outputs, with the body peaks of `set`.
+    pub(super) fn finish(self, set: ActiveSet<'_, V>) -> Outputs {
+        Outputs {
+            accelerations: self.accelerations,
+            body_max: set.body_max(),
+            series: self.series,
+        }
+    }
+
     /// Record the sample at `t_s` from the modal displacements and accelerations.
     #[inline(always)]
-    fn record(&mut self, t_s: f64, y: &V, ydd: &V) {
+    pub(super) fn record(&mut self, t_s: f64, y: &V, ydd: &V) {
         for (acc, phi) in self.accelerations.iter_mut().zip(&self.point_phi) {
             acc.push(dot(phi, ydd));
         }

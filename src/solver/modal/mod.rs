@@ -13,6 +13,7 @@
 //! on the structure during the step (an active set ordered by entry time), and specialises
 //! the loops over modes at compile time for one to three modes.
 
+mod exact;
 mod kernel;
 
 use crate::metrics::Series;
@@ -26,6 +27,14 @@ pub enum Integrator {
     /// Classical 4th-order Runge–Kutta; the load and the shapes are sampled at t, t + h/2 and
     /// t + h. Stable for ω h < 2.8; the solver refuses ω h ≥ 2.
     Rk4,
+    /// Each mode and each SMD body as its own damped oscillator, advanced exactly over the
+    /// step (matrix exponential), with everything that couples or loads them (the walking
+    /// load and F_int of Eq. 11 through φ(x_p(t))) taken linear over the step and implicit at
+    /// its end (Nigam & Jennings 1969 for piecewise-linear loads). Second order, one sample
+    /// per step, and a much shorter dependency chain than RK4; within 0.1 % of RK4 at
+    /// dt/10 on the thesis crossings (tests/linear_exact.rs). The same ω h < 2 limit applies,
+    /// for accuracy rather than stability.
+    Exact,
 }
 
 /// How to integrate one run.
@@ -118,9 +127,13 @@ pub fn solve(
         settings.dt_s,
         steps as usize,
     );
-    match settings.integrator {
-        Integrator::Rk4 => kernel::run_rk4(&model, steps as usize, window, settings.record_series),
-    }
+    kernel::run(
+        &model,
+        settings.integrator,
+        steps as usize,
+        window,
+        settings.record_series,
+    )
 }
 
 fn run_end_s(

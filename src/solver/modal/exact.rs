@@ -1,0 +1,329 @@
+//! The exact-propagator step loop ([`Integrator::Exact`](super::Integrator::Exact)).
+//!
+//! Every mode i (Eq. 14) and every SMD body p (Eq. 12, with its own c_p, k_p) is a damped
+//! oscillator ẍ + d ẋ + ω² x = q(t). Over a step each is advanced exactly for q linear between
+//! its values at the step ends (Nigam & Jennings 1969):
+//! (x, ẋ)(t + h) = E (x, ẋ)(t) + g0 q(t) + g1 q(t + h).
+//! The forcings carry the walking load and the coupling through φ(x_p(t)):
+//! - mode i: q_i = Σ_p φ_pi [−N F_p + F_int,p] / m_i, F_int,p = c_p (u̇_p − u̇_s) + k_p (u_p − u_s)
+//!   (Eqs. 11, 15);
+//! - body p: q_p = (c_p u̇_s + k_p u_s) / m_p, u_s = Σ_i φ_pi y_i (Eq. 13).
+//!
+//! The end forcings depend on the end state, so each step solves (I − Q) q1 = b for the modal
+//! forcings, where Q (O(h) small, from the bodies only) depends on φ alone: the state enters
+//! the step through a few multiply-adds, which is what makes this faster than RK4.
+
+use super::kernel::{ActiveSet, ModeVector, Outputs, Recorder, Walker, dot};
+use super::{BodyCoefficients, Model};
+use nalgebra::Matrix4;
+
+/// Exact step of ẍ + d ẋ + ω² x = q(t) for q linear over the step.
+#[derive(Clone, Copy, Debug)]
+struct Propagator {
+    /// E, row-major.
+    e: [[f64; 2]; 2],
+    /// Response to q at the step start.
+    g0: [f64; 2],
+    /// Response to q at the step end.
+    g1: [f64; 2],
+}
+
+impl Propagator {
+    /// From ω² = k/m (1/s²) and d = c/m (1/s): the exponential of the oscillator augmented
+    /// with q(t) = q0 + (q1 − q0) t/h, whose last two columns give g0 + g1 and g1.
+    fn new(omega_sq: f64, damping_per_s: f64, dt_s: f64) -> Self {
+        let h = dt_s;
+        #[rustfmt::skip]
+        let augmented = Matrix4::new(
+            0.0, 1.0, 0.0, 0.0,
+            -omega_sq, -damping_per_s, 1.0, 0.0,
+            0.0, 0.0, 0.0, 1.0 / h,
+            0.0, 0.0, 0.0, 0.0,
+        ) * h;
+        let x = augmented.exp();
+        Self {
+            e: [[x[(0, 0)], x[(0, 1)]], [x[(1, 0)], x[(1, 1)]]],
+            g0: [x[(0, 2)] - x[(0, 3)], x[(1, 2)] - x[(1, 3)]],
+            g1: [x[(0, 3)], x[(1, 3)]],
+        }
+    }
+}
+
+/// A body's propagator and how its interaction force at the step end depends on the surface
+/// there: F_int = c_p ŵ + k_p û + α u̇_s + β u_s, with (û, ŵ) its free-motion predictor.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct BodyPropagator {
+    step: Propagator,
+    alpha_n_s_per_m: f64,
+    beta_n_per_m: f64,
+}
+
+impl BodyPropagator {
+    fn new(b: &BodyCoefficients, dt_s: f64) -> Self {
+        let (c, k, m) = (b.damping_n_s_per_m, b.stiffness_n_per_m, b.mass_kg);
+        let step = Propagator::new(k / m, c / m, dt_s);
+        let [g1u, g1w] = step.g1;
+        Self {
+            step,
+            alpha_n_s_per_m: c * (g1w * c / m - 1.0) + k * g1u * c / m,
+            beta_n_per_m: c * g1w * k / m + k * (g1u * k / m - 1.0),
+        }
+    }
+}
+
+/// The mode propagators as mode vectors.
+struct Modes<V> {
+    e00: V,
+    e01: V,
+    e10: V,
+    e11: V,
+    g0y: V,
+    g0v: V,
+    g1y: V,
+    g1v: V,
+}
+
+impl<V: ModeVector> Modes<V> {
+    /// Free motion plus the response to the start forcings `q`: (ys, vs) = E (y, v) + g0 q.
+    #[inline(always)]
+    fn predict(&self, y: &V, v: &V, q: &V, ys: &mut V, vs: &mut V) {
+        let rows = (self.e00.values().iter().zip(self.e01.values()))
+            .zip(self.e10.values().iter().zip(self.e11.values()))
+            .zip(self.g0y.values().iter().zip(self.g0v.values()));
+        let state = y.values().iter().zip(v.values()).zip(q.values());
+        let out = ys.values_mut().iter_mut().zip(vs.values_mut());
+        for ((((ey, ev), (gy, gv)), ((y, v), q)), (ys, vs)) in rows.zip(state).zip(out) {
+            *ys = ey.0 * y + ey.1 * v + gy * q;
+            *vs = ev.0 * y + ev.1 * v + gv * q;
+        }
+    }
+
+    /// Add the response to the end forcings `q`: (y, v) = (ys, vs) + g1 q.
+    #[inline(always)]
+    fn complete(&self, ys: &V, vs: &V, q: &V, y: &mut V, v: &mut V) {
+        let gains = self.g1y.values().iter().zip(self.g1v.values());
+        let pred = ys.values().iter().zip(vs.values()).zip(q.values());
+        let out = y.values_mut().iter_mut().zip(v.values_mut());
+        for (((gy, gv), ((ys, vs), q)), (y, v)) in gains.zip(pred).zip(out) {
+            *y = ys + gy * q;
+            *v = vs + gv * q;
+        }
+    }
+}
+
+impl<V: ModeVector> Walker<'_, V> {
+    /// Add this group's forcing at the step start to `load` (N, per mode) from the state
+    /// (y, v); keep the body's own forcing and its |ü_p|.
+    #[inline(always)]
+    fn start_forcing(&mut self, y: &V, v: &V, load: &mut V) {
+        let phi = &self.phi[0];
+        let mut f_n = self.force_n[0];
+        if let Some(b) = &mut self.body {
+            let us = dot(phi, y);
+            let vs = dot(phi, v);
+            let f_int = b.damping_n_s_per_m * (b.w_mps - vs) + b.stiffness_n_per_m * (b.u_m - us);
+            if self.on_at_start {
+                b.max_acceleration_mps2 = b
+                    .max_acceleration_mps2
+                    .max((f_int * b.inv_mass_per_kg).abs());
+            }
+            b.forcing_mps2 =
+                (b.damping_n_s_per_m * vs + b.stiffness_n_per_m * us) * b.inv_mass_per_kg;
+            f_n += f_int;
+        }
+        for (l, p) in load.values_mut().iter_mut().zip(phi.values()) {
+            *l += p * f_n;
+        }
+    }
+
+    /// Add this group's end-of-step load to `load` as far as it is known from the predictors
+    /// (ys, vs) of the modes, and its dependence on the end modal forcings to `coupling`
+    /// (row-major, modes × modes, N per m/s²). The body moves to its own predictor.
+    #[inline(always)]
+    fn end_forcing(
+        &mut self,
+        ys: &V,
+        vs: &V,
+        modes: &Modes<V>,
+        dt_s: f64,
+        load: &mut V,
+        coupling: &mut [f64],
+    ) {
+        let phi = &self.phi[2];
+        let mut f_n = self.force_n[2];
+        if let Some(b) = &mut self.body {
+            let coefficients = b.coefficients;
+            let bp = *b
+                .propagator
+                .get_or_insert_with(|| BodyPropagator::new(&coefficients, dt_s));
+            let [[e00, e01], [e10, e11]] = bp.step.e;
+            let q0 = b.forcing_mps2;
+            b.stage_u_m = e00 * b.u_m + e01 * b.w_mps + bp.step.g0[0] * q0;
+            b.stage_w_mps = e10 * b.u_m + e11 * b.w_mps + bp.step.g0[1] * q0;
+            f_n += b.damping_n_s_per_m * b.stage_w_mps
+                + b.stiffness_n_per_m * b.stage_u_m
+                + bp.alpha_n_s_per_m * dot(phi, vs)
+                + bp.beta_n_per_m * dot(phi, ys);
+            let m = phi.values().len();
+            for (i, pi) in phi.values().iter().enumerate() {
+                let row = &mut coupling[i * m..(i + 1) * m];
+                for (((q, pk), g1y), g1v) in row
+                    .iter_mut()
+                    .zip(phi.values())
+                    .zip(modes.g1y.values())
+                    .zip(modes.g1v.values())
+                {
+                    *q += pi * pk * (bp.alpha_n_s_per_m * g1v + bp.beta_n_per_m * g1y);
+                }
+            }
+        }
+        for (l, p) in load.values_mut().iter_mut().zip(phi.values()) {
+            *l += p * f_n;
+        }
+    }
+
+    /// Complete the step from the modes' end state (y, v): the body adds its response to its
+    /// end forcing, and the end inputs become the next start inputs.
+    #[inline(always)]
+    fn finish_exact(&mut self, y: &V, v: &V) {
+        let phi = &self.phi[2];
+        if let Some(b) = &mut self.body
+            && let Some(bp) = b.propagator
+        {
+            let q1 = (b.damping_n_s_per_m * dot(phi, v) + b.stiffness_n_per_m * dot(phi, y))
+                * b.inv_mass_per_kg;
+            b.u_m = b.stage_u_m + bp.step.g1[0] * q1;
+            b.w_mps = b.stage_w_mps + bp.step.g1[1] * q1;
+        }
+        self.next_step();
+    }
+}
+
+/// Solve (I − Q) x = b in place (`q` row-major n × n, overwritten): Gaussian elimination
+/// without pivoting, sound since Q is O(h) small. The pivots are inverted from Q alone, so
+/// b (which carries the state) meets multiplications only.
+fn solve_near_identity(q: &mut [f64], b: &mut [f64]) {
+    let n = b.len();
+    if n == 1 {
+        b[0] *= 1.0 / (1.0 - q[0]);
+        return;
+    }
+    for v in q.iter_mut() {
+        *v = -*v;
+    }
+    for i in 0..n {
+        q[i * n + i] += 1.0;
+    }
+    for col in 0..n {
+        let inv_pivot = 1.0 / q[col * n + col];
+        q[col * n + col] = inv_pivot;
+        for row in col + 1..n {
+            let f = q[row * n + col] * inv_pivot;
+            for j in col + 1..n {
+                q[row * n + j] -= f * q[col * n + j];
+            }
+            b[row] -= f * b[col];
+        }
+    }
+    for row in (0..n).rev() {
+        let tail: f64 = (row + 1..n).map(|j| q[row * n + j] * b[j]).sum();
+        b[row] = (b[row] - tail) * q[row * n + row];
+    }
+}
+
+/// The exact-propagator scheme (module docs), one sample per step.
+pub(super) fn step_loop<V: ModeVector>(
+    model: &Model,
+    steps: usize,
+    record_series: bool,
+) -> Result<Outputs, String> {
+    let modes = &model.modes;
+    let m = modes.len();
+    let h = model.dt_s;
+    let half = 0.5 * h;
+    let props: Vec<Propagator> = modes
+        .iter()
+        .map(|md| {
+            Propagator::new(
+                md.stiffness_n_per_m / md.mass_kg,
+                md.damping_n_s_per_m / md.mass_kg,
+                h,
+            )
+        })
+        .collect();
+    let of = |f: fn(&Propagator) -> f64| V::from_fn(m, |i| f(&props[i]));
+    let mp = Modes::<V> {
+        e00: of(|p| p.e[0][0]),
+        e01: of(|p| p.e[0][1]),
+        e10: of(|p| p.e[1][0]),
+        e11: of(|p| p.e[1][1]),
+        g0y: of(|p| p.g0[0]),
+        g0v: of(|p| p.g0[1]),
+        g1y: of(|p| p.g1[0]),
+        g1v: of(|p| p.g1[1]),
+    };
+    let inv_mass = V::from_fn(m, |i| 1.0 / modes[i].mass_kg);
+    let damping = V::from_fn(m, |i| modes[i].damping_n_s_per_m / modes[i].mass_kg);
+    let stiffness = V::from_fn(m, |i| modes[i].stiffness_n_per_m / modes[i].mass_kg);
+    let mut recorder = Recorder::<V>::new(model, steps, record_series);
+    let mut set = ActiveSet::new(model);
+    let zeros = V::from_fn(m, |_| 0.0);
+    let (mut y, mut v, mut q, mut ydd) =
+        (zeros.clone(), zeros.clone(), zeros.clone(), zeros.clone());
+    let (mut ys, mut vs) = (zeros.clone(), zeros);
+    let mut coupling = vec![0.0; m * m];
+    for step in 0..=steps {
+        let k = 2 * step as u64;
+        let t_s = k as f64 * half;
+        set.update(k, half, modes);
+        let active = &mut set.active;
+        q.values_mut().fill(0.0);
+        for w in active.iter_mut() {
+            w.start_forcing(&y, &v, &mut q);
+        }
+        for ((((q, a), im), (c, kk)), (y, v)) in q
+            .values_mut()
+            .iter_mut()
+            .zip(ydd.values_mut())
+            .zip(inv_mass.values())
+            .zip(damping.values().iter().zip(stiffness.values()))
+            .zip(y.values().iter().zip(v.values()))
+        {
+            *q *= im;
+            *a = *q - c * v - kk * y;
+        }
+        recorder.record(t_s, &y, &ydd);
+        if step == steps {
+            break;
+        }
+        mp.predict(&y, &v, &q, &mut ys, &mut vs);
+        q.values_mut().fill(0.0);
+        coupling.fill(0.0);
+        let mut coupled = false;
+        for w in active.iter_mut() {
+            w.sample_end(half, modes);
+            coupled |= w.body.is_some();
+            w.end_forcing(&ys, &vs, &mp, h, &mut q, &mut coupling);
+        }
+        for (i, im) in inv_mass.values().iter().enumerate() {
+            q.values_mut()[i] *= im;
+            for c in &mut coupling[i * m..(i + 1) * m] {
+                *c *= im;
+            }
+        }
+        if coupled {
+            solve_near_identity(&mut coupling, q.values_mut());
+        }
+        mp.complete(&ys, &vs, &q, &mut y, &mut v);
+        for w in active.iter_mut() {
+            w.finish_exact(&y, &v);
+        }
+        if !y.values().iter().chain(v.values()).all(|x| x.is_finite()) {
+            return Err(format!(
+                "the solution blew up (non-finite state) at t = {:.4} s",
+                t_s + h
+            ));
+        }
+    }
+    Ok(recorder.finish(set))
+}
