@@ -262,7 +262,8 @@ fn solve(
         .collect::<Result<Vec<_>, _>>()?;
     let integrator = match study.spec.solver.integrator.get(picks).as_str() {
         "rk4" => Integrator::Rk4,
-        other => return Err(format!("unknown integrator `{other}` (known: rk4)")),
+        "exact" => Integrator::Exact,
+        other => return Err(format!("unknown integrator `{other}` (known: rk4, exact)")),
     };
     let settings = SolverSettings {
         dt_s: study.spec.solver.dt.get(picks),

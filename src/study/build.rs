@@ -251,7 +251,7 @@ fn known_names(segments: &[&str]) -> Option<Vec<&'static str>> {
     let last = *segments.last()?;
     let within = |s: &str| segments.contains(&s);
     Some(match last {
-        "integrator" => vec!["rk4"],
+        "integrator" => vec!["rk4", "exact"],
         "parameters" if within("smd") => SmdLaw::NAMES.to_vec(),
         "law" if within("dlf") => DlfLaw::ALL.map(DlfLaw::name).to_vec(),
         "law" if within("bipedal") => vec!["ruiz-2021", "ruiz-2022", "ruiz-2023", "lin-2023"],

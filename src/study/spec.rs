@@ -60,7 +60,7 @@ pub struct SolverSpec {
     /// Time step, s.
     #[serde(default = "default_dt")]
     pub dt: Param<f64>,
-    /// `rk4` (default) or `newmark`.
+    /// `rk4` (default) or `exact` (exact oscillator propagators, MF/SMD runs).
     #[serde(default = "default_integrator")]
     pub integrator: Param<String>,
 }
