@@ -165,61 +165,131 @@ pub fn gait_metrics(trace: &GaitTrace<'_>) -> Result<GaitMetrics, String> {
     })
 }
 
-/// (sin, cos) of the four harmonic phases at one node.
-type Phasors = [(f64, f64); 4];
+/// Harmonics summed by [`fourier_amplitudes`].
+const HARMONICS: usize = 4;
 
-/// |(2/T) ∫ F(t) e^{−i 2π h f t} dt| for h = 1..4 over [a, b], F linear between samples.
-fn fourier_amplitudes(trace: &GaitTrace<'_>, a: f64, b: f64, f: f64) -> [f64; 4] {
+/// Independent phasor chains of the grid sum: each advances by `CHAINS`·dt, so the rotations
+/// of neighbouring samples do not wait on each other.
+const CHAINS: usize = 4;
+
+/// e^{iω_k τ} for the harmonics k = 1..4 as (cos, sin) lanes.
+#[derive(Clone, Copy)]
+struct Phasors {
+    cos: [f64; HARMONICS],
+    sin: [f64; HARMONICS],
+}
+
+impl Phasors {
+    /// Exact phasors at lag τ for the fundamental angular frequency ω, rad/s.
+    fn at(omega: f64, tau_s: f64) -> Self {
+        let mut p = Self {
+            cos: [0.0; HARMONICS],
+            sin: [0.0; HARMONICS],
+        };
+        for k in 0..HARMONICS {
+            (p.sin[k], p.cos[k]) = (omega * (k + 1) as f64 * tau_s).sin_cos();
+        }
+        p
+    }
+
+    /// Rotate by `r` (multiply the complex numbers lane-wise).
+    #[inline]
+    fn rotate(&mut self, r: &Phasors) {
+        for k in 0..HARMONICS {
+            let (c, s) = (self.cos[k], self.sin[k]);
+            self.cos[k] = c * r.cos[k] - s * r.sin[k];
+            self.sin[k] = s * r.cos[k] + c * r.sin[k];
+        }
+    }
+}
+
+/// Running Σ w F e^{iωτ} per harmonic.
+#[derive(Clone, Copy, Default)]
+struct Sums {
+    cos: [f64; HARMONICS],
+    sin: [f64; HARMONICS],
+}
+
+impl Sums {
+    /// Add w·F·e^{iω_k τ} for the phasors `p` of one node.
+    #[inline]
+    fn add(&mut self, weight_force: f64, p: &Phasors) {
+        for k in 0..HARMONICS {
+            self.cos[k] += weight_force * p.cos[k];
+            self.sin[k] += weight_force * p.sin[k];
+        }
+    }
+
+    fn merge(&mut self, other: &Sums) {
+        for k in 0..HARMONICS {
+            self.cos[k] += other.cos[k];
+            self.sin[k] += other.sin[k];
+        }
+    }
+}
+
+/// |(2/T) ∫ F(t) e^{−i 2π h f t} dt| for h = 1..4 over [a, b], F linear between samples
+/// (trapezoidal rule on the samples inside the window plus the interpolated ends a and b).
+/// Interior samples carry weight dt; their phasors follow exact values at the first samples by
+/// rotation, in [`CHAINS`] interleaved chains.
+fn fourier_amplitudes(trace: &GaitTrace<'_>, a: f64, b: f64, f: f64) -> [f64; HARMONICS] {
     let samples = trace.grf_total_n;
+    let dt = trace.dt_s;
     let at = |t: f64| {
-        let s = ((t - trace.t0_s) / trace.dt_s).clamp(0.0, (samples.len() - 1) as f64);
+        let s = ((t - trace.t0_s) / dt).clamp(0.0, (samples.len() - 1) as f64);
         let i = (s as usize).min(samples.len().saturating_sub(2));
         let w = s - i as f64;
         samples[i] * (1.0 - w) + samples[(i + 1).min(samples.len() - 1)] * w
     };
-    let i0 = ((a - trace.t0_s) / trace.dt_s).floor() as usize + 1;
-    let i1 = ((b - trace.t0_s) / trace.dt_s).ceil() as usize;
-    let nodes = std::iter::once((a, at(a)))
-        .chain(
-            (i0..i1.min(samples.len())).map(|i| (trace.t0_s + i as f64 * trace.dt_s, samples[i])),
-        )
-        .chain(std::iter::once((b, at(b))));
-    // e^{iω_k (t − a)} for k = 1..4, advanced by rotation over the uniform sample spacing and
-    // recomputed exactly at the (off-grid) window ends.
-    let mut sums = [(0.0, 0.0); 4];
-    let mut prev: Option<(f64, f64, Phasors)> = None;
-    let step_rot: Phasors =
-        std::array::from_fn(|k| (2.0 * PI * (k + 1) as f64 * f * trace.dt_s).sin_cos());
-    let exact = |t: f64| -> Phasors {
-        std::array::from_fn(|k| (2.0 * PI * (k + 1) as f64 * f * (t - a)).sin_cos())
-    };
-    for (index, (t, y)) in nodes.enumerate() {
-        let rot = match prev {
-            Some((tp, _, r))
-                if index > 1
-                    && t < b
-                    && (t - tp - trace.dt_s).abs() < 1e-9 * trace.dt_s + 1e-12 =>
-            {
-                std::array::from_fn(|k| {
-                    let ((s0, c0), (sd, cd)) = (r[k], step_rot[k]);
-                    (s0 * cd + c0 * sd, c0 * cd - s0 * sd)
-                })
-            }
-            _ => exact(t),
-        };
-        if let Some((tp, yp, r0)) = prev
-            && t > tp
-        {
-            let h = t - tp;
-            for (k, sum) in sums.iter_mut().enumerate() {
-                let ((s0, c0), (s1, c1)) = (r0[k], rot[k]);
-                sum.0 += 0.5 * h * (yp * c0 + y * c1);
-                sum.1 += 0.5 * h * (yp * s0 + y * s1);
-            }
-        }
-        prev = Some((t, y, rot));
+    let omega = 2.0 * PI * f;
+    let grid_t = |i: usize| trace.t0_s + i as f64 * dt;
+    let i0 = ((a - trace.t0_s) / dt).floor() as usize + 1;
+    let i1 = (((b - trace.t0_s) / dt).ceil() as usize).min(samples.len());
+    let (fa, fb) = (at(a), at(b));
+    let (pa, pb) = (Phasors::at(omega, 0.0), Phasors::at(omega, b - a));
+    let mut sums = Sums::default();
+    if i0 >= i1 {
+        sums.add(0.5 * (b - a) * fa, &pa);
+        sums.add(0.5 * (b - a) * fb, &pb);
+        return magnitudes(&sums, a, b);
     }
-    sums.map(|(c, s)| 2.0 / (b - a) * c.hypot(s))
+    // End segments a → first sample and last sample → b (zero length when on the grid).
+    let (first, last) = (i0, i1 - 1);
+    let h_first = (grid_t(first) - a).max(0.0);
+    let h_last = (b - grid_t(last)).max(0.0);
+    let (p_first, p_last) = (
+        Phasors::at(omega, grid_t(first) - a),
+        Phasors::at(omega, grid_t(last) - a),
+    );
+    sums.add(0.5 * h_first * fa, &pa);
+    sums.add(0.5 * (h_first - dt) * samples[first], &p_first);
+    sums.add(0.5 * (h_last - dt) * samples[last], &p_last);
+    sums.add(0.5 * h_last * fb, &pb);
+    // Interior: dt Σ F_i e^{iω(t_i − a)} over first..=last.
+    let mut chains: [Phasors; CHAINS] =
+        std::array::from_fn(|j| Phasors::at(omega, grid_t(first + j) - a));
+    let advance = Phasors::at(omega, CHAINS as f64 * dt);
+    let mut partial = [Sums::default(); CHAINS];
+    let grid = &samples[first..=last];
+    let mut blocks = grid.chunks_exact(CHAINS);
+    for block in &mut blocks {
+        for j in 0..CHAINS {
+            partial[j].add(dt * block[j], &chains[j]);
+            chains[j].rotate(&advance);
+        }
+    }
+    for (j, &y) in blocks.remainder().iter().enumerate() {
+        partial[j].add(dt * y, &chains[j]);
+    }
+    for p in &partial {
+        sums.merge(p);
+    }
+    magnitudes(&sums, a, b)
+}
+
+/// 2/(b − a) |Σ| per harmonic.
+fn magnitudes(sums: &Sums, a: f64, b: f64) -> [f64; HARMONICS] {
+    std::array::from_fn(|k| 2.0 / (b - a) * sums.cos[k].hypot(sums.sin[k]))
 }
 
 /// Circular mean of angles in degrees, in [0, 360); `None` for no angles.

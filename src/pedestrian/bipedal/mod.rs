@@ -133,7 +133,7 @@ impl BipedalParams {
 }
 
 /// Force of one leg on the centre of mass (Eqs. 26–28, MODELS.md sign conventions).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LegForce {
     /// Leg length L = |CoM − foot|, m (Eqs. 25, 36, 40).
     pub length_m: f64,
@@ -157,6 +157,54 @@ pub struct LegSpring {
     pub damping_n_s_per_m: f64,
 }
 
+/// Leg vector from a foot point to the CoM (Eqs. 25, 36, 40). It is formed once per leg and
+/// derivative evaluation: its length sets both the damping transition (Eq. 20) and the force.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LegVector {
+    /// Horizontal component x − x_f, m.
+    pub rx_m: f64,
+    /// Vertical component z − y_f, m.
+    pub rz_m: f64,
+    /// Leg length L = |CoM − foot|, m.
+    pub length_m: f64,
+}
+
+impl LegVector {
+    /// The leg from `foot` (x_f, y_f) to `com` (x, z).
+    #[inline]
+    pub fn new(com: [f64; 2], foot: [f64; 2]) -> Self {
+        let rx = com[0] - foot[0];
+        let rz = com[1] - foot[1];
+        Self {
+            rx_m: rx,
+            rz_m: rz,
+            length_m: (rx * rx + rz * rz).sqrt(),
+        }
+    }
+
+    /// Force of this leg for a CoM moving at (ẋ, ż) on a foot whose surface moves vertically
+    /// at ẏ_f: L̇ is the time derivative of the length (Eqs. 28, 37, 41).
+    #[inline]
+    pub fn force(&self, com_velocity: [f64; 2], foot_vz: f64, spring: LegSpring) -> LegForce {
+        let length = self.length_m;
+        let inv = 1.0 / length;
+        let (ux, uz) = (self.rx_m * inv, self.rz_m * inv);
+        let c = spring.damping_n_s_per_m;
+        // P = P0 − c u·v with P0 (spring and foot motion) independent of the CoM velocity v,
+        // and f = P u. Written so that v enters last, in one multiply-add per component: the
+        // velocity → force → velocity path is the critical path of the RK4 stages.
+        let p0 = c * uz * foot_vz - spring.stiffness_n_per_m * (length - spring.rest_length_m);
+        let (cxx, cxz, czz) = (c * ux * ux, c * ux * uz, c * uz * uz);
+        let [vx, vz] = com_velocity;
+        LegForce {
+            length_m: length,
+            axial_n: p0 - c * (ux * vx + uz * vz),
+            fx_n: p0 * ux - cxz * vz - cxx * vx,
+            fz_n: p0 * uz - cxz * vx - czz * vz,
+        }
+    }
+}
+
 /// Leg force for a CoM at (x, z) moving at (ẋ, ż) on a foot at (x_f, y_f) whose surface moves
 /// vertically at ẏ_f: L̇ is the time derivative of |CoM − foot| (Eqs. 28, 37, 41).
 #[inline]
@@ -167,34 +215,48 @@ pub fn leg_force(
     foot_vz: f64,
     spring: LegSpring,
 ) -> LegForce {
-    let rx = com[0] - foot[0];
-    let rz = com[1] - foot[1];
-    let length = (rx * rx + rz * rz).sqrt();
-    let inv = 1.0 / length;
-    let rate = (rx * com_velocity[0] + rz * (com_velocity[1] - foot_vz)) * inv;
-    let axial = -(spring.stiffness_n_per_m * (length - spring.rest_length_m)
-        + spring.damping_n_s_per_m * rate);
-    LegForce {
-        length_m: length,
-        axial_n: axial,
-        fx_n: axial * rx * inv,
-        fz_n: axial * rz * inv,
+    LegVector::new(com, foot).force(com_velocity, foot_vz, spring)
+}
+
+/// Damping transition α (Eq. 20) of one double support: 0 at touch-down, 1 when the trailing
+/// leg reaches L_p, with L_t0 the trailing-leg length at touch-down, clipped to [0, 1]
+/// (MODELS.md). 1 / (L_p − L_t0) is kept because α is evaluated at every RK4 stage.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DampingTransition {
+    at_td_m: f64,
+    /// 1 / (L_p − L_t0), 1/m; `None` when L_t0 ≥ L_p (α = 1 throughout).
+    inv_span_per_m: Option<f64>,
+}
+
+impl DampingTransition {
+    /// Transition for a trailing leg of length `trailing_length_at_td_m` at touch-down.
+    #[inline]
+    pub fn new(trailing_length_at_td_m: f64, rest_length_m: f64) -> Self {
+        let span = rest_length_m - trailing_length_at_td_m;
+        Self {
+            at_td_m: trailing_length_at_td_m,
+            inv_span_per_m: (span > 0.0).then(|| 1.0 / span),
+        }
+    }
+
+    /// α for the current trailing-leg length.
+    #[inline]
+    pub fn alpha(&self, trailing_length_m: f64) -> f64 {
+        match self.inv_span_per_m {
+            Some(inv) => ((trailing_length_m - self.at_td_m) * inv).clamp(0.0, 1.0),
+            None => 1.0,
+        }
     }
 }
 
-/// Damping transition α (Eq. 20): 0 at touch-down, 1 when the trailing leg reaches L_p, with
-/// L_t0 the trailing-leg length at touch-down, clipped to [0, 1] (MODELS.md).
+/// Damping transition α (Eq. 20) for one trailing-leg length; see [`DampingTransition`].
 #[inline]
 pub fn damping_transition(
     trailing_length_m: f64,
     trailing_length_at_td_m: f64,
     rest_length_m: f64,
 ) -> f64 {
-    let span = rest_length_m - trailing_length_at_td_m;
-    if span <= 0.0 {
-        return 1.0;
-    }
-    ((trailing_length_m - trailing_length_at_td_m) / span).clamp(0.0, 1.0)
+    DampingTransition::new(trailing_length_at_td_m, rest_length_m).alpha(trailing_length_m)
 }
 
 /// Body energy E of Eq. 30, J: kinetic + leg springs + gravity, for a CoM height z_m measured

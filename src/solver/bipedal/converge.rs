@@ -1,10 +1,10 @@
 //! Initial conditions from post-convergence step cycles (Section 4.2.1.1): walk on rigid
 //! ground until the touch-down state repeats, and start the real run from it.
 
+use super::ground::Rigid;
 use super::system::Run;
 use super::{BipedalPedestrian, GaitError, GaitSettings, InitialConditions, StartState};
 use crate::pedestrian::bipedal::BipedalParams;
-use crate::structure::Surface;
 
 /// Walk `params` on rigid ground from its given initial conditions until two successive
 /// touch-downs agree within `settings.convergence`; return that touch-down state (θ0, ż0, ẋ0,
@@ -26,11 +26,9 @@ pub fn converge_start(
         ..*settings
     };
     let mut run = Run::new(
-        &Surface::Rigid,
-        &[ped],
-        &[StartState::given(params)],
-        &rigid,
-        false,
+        Rigid,
+        Vec::new(),
+        (&[ped], &[StartState::given(params)], &rigid, false),
     );
     let c = settings.convergence;
     for count in 2..=c.max_steps + 1 {

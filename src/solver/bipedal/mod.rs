@@ -7,6 +7,7 @@
 //! the uniform grid t_n = n·dt while the feet change exactly at the events.
 
 mod converge;
+mod ground;
 mod system;
 
 pub use converge::converge_start;
@@ -15,7 +16,6 @@ use crate::metrics::Series;
 use crate::metrics::gait::{DEFAULT_TRANSIENT_S, GaitMetrics, GaitStatus, StepRecord};
 use crate::pedestrian::bipedal::BipedalParams;
 use crate::structure::Surface;
-use system::Run;
 
 /// Integration and run-length settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -218,9 +218,13 @@ pub fn simulate(
             }
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let mut run = Run::new(surface, pedestrians, &starts, settings, record);
-    run.run_to_end();
-    Ok(run.finish())
+    Ok(system::run_on(
+        surface,
+        pedestrians,
+        &starts,
+        settings,
+        record,
+    ))
 }
 
 impl StartState {

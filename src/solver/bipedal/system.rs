@@ -1,5 +1,7 @@
-//! The coupled pedestrian–surface system, its RK4 step with located events, and the run loop.
+//! The coupled pedestrian–surface system, its RK4 step with located events, and the run loop,
+//! monomorphised per [`Ground`] kind.
 
+use super::ground::{Ground, Modal, Platform, Rigid};
 use super::{
     BipedalPedestrian, EventKind, Foot, GaitEvent, GaitResponse, GaitSettings, PedestrianOutcome,
     StartState,
@@ -8,10 +10,10 @@ use crate::metrics::Series;
 use crate::metrics::gait::{GaitStatus, GaitTrace, StepRecord, gait_metrics};
 use crate::pedestrian::G;
 use crate::pedestrian::bipedal::{
-    BipedalParams, Dof, Energy, FootPlacement, LegForce, LegSpring, damping_transition, energy_j,
-    leg_force,
+    BipedalParams, DampingTransition, Dof, Energy, FootPlacement, LegForce, LegSpring, LegVector,
+    energy_j,
 };
-use crate::structure::{ShapeTable, SineMotion, Surface};
+use crate::structure::{Structure, Surface};
 
 /// State entries per pedestrian: x, z, ẋ, ż, W.
 const PED_DOFS: usize = 5;
@@ -21,115 +23,89 @@ const STALL_S: f64 = 3.0;
 const FALL_FRACTION: f64 = 0.5;
 /// Events handled within one time step at most (guards against event chattering).
 const MAX_EVENTS_PER_STEP: usize = 8;
+/// Event-free steps after which a frame carried by rotation is recomputed exactly.
+const REANCHOR_STEPS: usize = 1024;
 
-/// Vertical mode in the integrator's terms.
-struct ModeDyn {
-    mass_kg: f64,
-    stiffness_n_per_m: f64,
-    damping_n_s_per_m: f64,
-    omega: f64,
-}
+/// One pedestrian's state: x, z, ẋ, ż (m, m/s) and W (J).
+type PedState = [f64; PED_DOFS];
 
-/// What the feet stand on.
-enum Field {
-    Rigid,
-    Sine(SineMotion),
-    Modal {
-        modes: Vec<ModeDyn>,
-        tables: Vec<ShapeTable>,
-        length_m: f64,
-    },
-}
-
-impl Field {
-    fn n_modes(&self) -> usize {
-        match self {
-            Field::Modal { modes, .. } => modes.len(),
-            _ => 0,
-        }
-    }
-
-    fn shape_at(&self, x_m: f64, out: &mut Vec<f64>) {
-        out.clear();
-        if let Field::Modal { tables, .. } = self {
-            out.extend(tables.iter().map(|t| t.value(x_m)));
-        }
-    }
-
-    /// Surface height and vertical velocity at a point with mode-shape values `phi`.
-    #[inline]
-    fn motion(&self, phi: &[f64], t: f64, y: &[f64]) -> (f64, f64) {
-        match self {
-            Field::Rigid => (0.0, 0.0),
-            Field::Sine(m) => (m.displacement(t), m.velocity(t)),
-            Field::Modal { modes, .. } => {
-                let n = modes.len();
-                phi.iter().enumerate().fold((0.0, 0.0), |(d, v), (i, p)| {
-                    (d + p * y[i], v + p * y[n + i])
-                })
-            }
-        }
-    }
-
-    /// Height at an arbitrary x (next foot point), m.
-    fn height_at(&self, x_m: f64, t: f64, y: &[f64]) -> f64 {
-        match self {
-            Field::Rigid => 0.0,
-            Field::Sine(m) => m.displacement(t),
-            Field::Modal { tables, .. } => tables
-                .iter()
-                .enumerate()
-                .map(|(i, tab)| tab.value(x_m) * y[i])
-                .sum(),
-        }
-    }
-
-    /// Phase of the surface motion under a foot, degrees in [0, 360); on a structure taken from
-    /// y = A sin ψ, ẏ = A ω1 cos ψ with ω1 of the first mode.
-    fn phase_deg(&self, phi: &[f64], t: f64, y: &[f64]) -> Option<f64> {
-        match self {
-            Field::Rigid => None,
-            Field::Sine(m) => Some(m.phase_at_deg(t)),
-            Field::Modal { modes, .. } => {
-                let (d, v) = self.motion(phi, t, y);
-                modes
-                    .first()
-                    .map(|m| (m.omega * d).atan2(v).to_degrees().rem_euclid(360.0))
-            }
-        }
-    }
-}
-
-/// A foot in contact: where it is, which one, and the mode shapes there.
+/// The full state: modal coordinates then velocities, and one block per pedestrian.
 #[derive(Clone)]
-struct Contact {
+struct State {
+    modes: Vec<f64>,
+    peds: Vec<PedState>,
+}
+
+impl State {
+    fn zeros(n_modes: usize, n_peds: usize) -> Self {
+        Self {
+            modes: vec![0.0; 2 * n_modes],
+            peds: vec![[0.0; PED_DOFS]; n_peds],
+        }
+    }
+
+    /// self = y + h k.
+    fn set_axpy(&mut self, y: &State, h: f64, k: &State) {
+        for ((o, yi), ki) in self.modes.iter_mut().zip(&y.modes).zip(&k.modes) {
+            *o = yi + h * ki;
+        }
+        for ((o, yi), ki) in self.peds.iter_mut().zip(&y.peds).zip(&k.peds) {
+            *o = axpy(yi, h, ki);
+        }
+    }
+
+    /// self = y + h/6 (k1 + 2 (k2 + k3) + k4).
+    fn set_rk4(&mut self, y: &State, sixth: f64, k: [&State; 4]) {
+        let [k1, k2, k3, k4] = k;
+        for (i, o) in self.modes.iter_mut().enumerate() {
+            *o = rk4_combine(
+                y.modes[i],
+                sixth,
+                [k1.modes[i], k2.modes[i], k3.modes[i], k4.modes[i]],
+            );
+        }
+        for (p, o) in self.peds.iter_mut().enumerate() {
+            *o = std::array::from_fn(|j| {
+                rk4_combine(
+                    y.peds[p][j],
+                    sixth,
+                    [k1.peds[p][j], k2.peds[p][j], k3.peds[p][j], k4.peds[p][j]],
+                )
+            });
+        }
+    }
+}
+
+/// A foot in contact: where it is, which one, and the ground's data there.
+struct Contact<S> {
     x_m: f64,
     foot: Foot,
-    phi: Vec<f64>,
+    spot: S,
 }
 
-/// Forces of a walker's legs at one state.
+/// The trailing foot in double support and its damping transition (Eq. 20).
+struct Trail<S> {
+    contact: Contact<S>,
+    transition: DampingTransition,
+}
+
+/// Leg forces of a walker at one state, and the surface height under each foot.
 #[derive(Clone, Copy, Default)]
 struct Legs {
-    lead: Option<LegForce>,
+    lead: LegForce,
     trail: Option<LegForce>,
-}
-
-/// Per-walker sample output of a derivative evaluation.
-#[derive(Clone, Copy, Default)]
-struct Aux {
-    legs: Legs,
     y_lead: f64,
     y_trail: f64,
 }
 
 /// One pedestrian: parameters, feet and records.
-struct Walker {
+struct Walker<S> {
     p: BipedalParams,
     c_leg: f64,
+    /// 1 / m_h, 1/kg (a division on the stages' critical path otherwise).
+    inv_mass: f64,
     rule_cos: f64,
     rule_sin: f64,
-    off: usize,
     entry_step: usize,
     entry_time_s: f64,
     x0_m: f64,
@@ -137,34 +113,34 @@ struct Walker {
     active: bool,
     done: bool,
     exited_at: Option<f64>,
-    lead: Contact,
-    trail: Option<(Contact, f64)>,
+    lead: Contact<S>,
+    trail: Option<Trail<S>>,
     passed: bool,
     e0: f64,
     f_ctrl: f64,
     status: GaitStatus,
     last_td_s: f64,
     steps: Vec<StepRecord>,
+    /// Total vertical GRF from sample `entry_step + grf_skip` on (earlier samples are transient).
     grf: Vec<f64>,
+    grf_skip: usize,
     grf_t0_s: f64,
 }
 
-impl Walker {
-    fn new(ped: &BipedalPedestrian, start: StartState, off: usize, dt: f64) -> Self {
+impl<S> Walker<S> {
+    fn new(ped: &BipedalPedestrian, start: StartState, settings: &GaitSettings, spot: S) -> Self {
         let p = ped.params;
+        let dt = settings.dt_s;
         let (rule_sin, rule_cos) = p.attack_angle_deg.to_radians().sin_cos();
         let entry_step = (ped.entry_time_s / dt - 1e-9).ceil().max(0.0) as usize;
-        let blank = Contact {
-            x_m: 0.0,
-            foot: Foot::Right,
-            phi: Vec::new(),
-        };
+        // One sample of slack before the first possible steady touch-down.
+        let grf_skip = ((settings.transient_s / dt).floor() - 1.0).max(0.0) as usize;
         Self {
             p,
             c_leg: p.leg_damping_n_s_per_m(),
+            inv_mass: 1.0 / p.mass_kg,
             rule_cos,
             rule_sin,
-            off,
             entry_step,
             entry_time_s: entry_step as f64 * dt,
             x0_m: ped.x0_m,
@@ -172,7 +148,11 @@ impl Walker {
             active: false,
             done: false,
             exited_at: None,
-            lead: blank.clone(),
+            lead: Contact {
+                x_m: 0.0,
+                foot: Foot::Right,
+                spot,
+            },
             trail: None,
             passed: false,
             e0: 0.0,
@@ -181,10 +161,12 @@ impl Walker {
             last_td_s: 0.0,
             steps: Vec::new(),
             grf: Vec::new(),
-            grf_t0_s: 0.0,
+            grf_skip,
+            grf_t0_s: (entry_step + grf_skip) as f64 * dt,
         }
     }
 
+    #[inline]
     fn spring(&self, damping: f64) -> LegSpring {
         LegSpring {
             rest_length_m: self.p.rest_length_m,
@@ -193,72 +175,142 @@ impl Walker {
         }
     }
 
-    /// Leg forces at state `y` (Eqs. 19–28 and 36–41).
-    #[inline]
-    fn legs(&self, field: &Field, t: f64, y: &[f64], aux: Option<&mut Aux>) -> Legs {
-        let s = &y[self.off..self.off + PED_DOFS];
+    /// Leg forces at state `s` (Eqs. 19–28 and 36–41).
+    #[inline(always)]
+    fn legs<Gr: Ground<Spot = S>>(
+        &self,
+        g: &Gr,
+        frame: Gr::Frame,
+        modes: &[f64],
+        s: &PedState,
+    ) -> Legs {
         let com = [s[0], s[1]];
         let vel = [s[2], s[3]];
-        let (yl, vl) = field.motion(&self.lead.phi, t, y);
-        let mut legs = Legs::default();
+        let (yl, vl) = g.motion(frame, &self.lead.spot, modes);
         let mut alpha = 1.0;
+        let mut trail = None;
         let mut y_trail = 0.0;
-        if let Some((trail, lt0)) = &self.trail {
-            let (yt, vt) = field.motion(&trail.phi, t, y);
-            let length = norm(com[0] - trail.x_m, com[1] - yt);
-            alpha = damping_transition(length, *lt0, self.p.rest_length_m);
-            legs.trail = Some(leg_force(
-                com,
-                vel,
-                [trail.x_m, yt],
-                vt,
-                self.spring((1.0 - alpha) * self.c_leg),
-            ));
+        if let Some(t) = &self.trail {
+            let (yt, vt) = g.motion(frame, &t.contact.spot, modes);
+            let leg = LegVector::new(com, [t.contact.x_m, yt]);
+            alpha = t.transition.alpha(leg.length_m);
+            trail = Some(leg.force(vel, vt, self.spring((1.0 - alpha) * self.c_leg)));
             y_trail = yt;
         }
-        legs.lead = Some(leg_force(
-            com,
+        let lead = LegVector::new(com, [self.lead.x_m, yl]).force(
             vel,
-            [self.lead.x_m, yl],
             vl,
             self.spring(alpha * self.c_leg),
-        ));
-        if let Some(a) = aux {
-            *a = Aux {
-                legs,
-                y_lead: yl,
-                y_trail,
-            };
+        );
+        Legs {
+            lead,
+            trail,
+            y_lead: yl,
+            y_trail,
         }
-        legs
     }
 
-    fn leg_lengths(&self, field: &Field, t: f64, y: &[f64]) -> [f64; 2] {
-        let s = &y[self.off..];
-        let rest = self.p.rest_length_m;
-        let len = |c: &Contact| {
-            let (h, _) = field.motion(&c.phi, t, y);
+    /// d(x, z, ẋ, ż, W)/dt from the leg forces: BM1 holds ẋ and accumulates the constraint's
+    /// work, BM2 adds the control force (Eqs. 22, 32, 39, 42).
+    #[inline(always)]
+    fn rate(&self, s: &PedState, legs: &Legs) -> PedState {
+        let (mut fx, mut fz) = (legs.lead.fx_n, legs.lead.fz_n);
+        if let Some(f) = &legs.trail {
+            fx += f.fx_n;
+            fz += f.fz_n;
+        }
+        let xd = s[2];
+        let zdd = fz * self.inv_mass - G;
+        match self.p.dof {
+            Dof::One => [xd, s[3], 0.0, zdd, -fx * xd],
+            Dof::Two => [
+                xd,
+                s[3],
+                (fx + self.f_ctrl) * self.inv_mass,
+                zdd,
+                self.f_ctrl * xd,
+            ],
+        }
+    }
+
+    /// Load the modes with the reactions of the feet (Eq. 43).
+    #[inline(always)]
+    fn load<Gr: Ground<Spot = S>>(&self, g: &Gr, legs: &Legs, d_modes: &mut [f64]) {
+        g.load(&self.lead.spot, legs.lead.fz_n, d_modes);
+        if let (Some(f), Some(t)) = (&legs.trail, &self.trail) {
+            g.load(&t.contact.spot, f.fz_n, d_modes);
+        }
+    }
+
+    /// One RK4 step of length h from `s` with k1 given, on a ground without modes: the walker
+    /// is then independent of the others and its stages stay in registers. `frames` are the
+    /// ground's frames at t + h/2 and t + h.
+    #[inline(always)]
+    fn rk4_uncoupled<Gr: Ground<Spot = S>>(
+        &self,
+        g: &Gr,
+        frames: (Gr::Frame, Gr::Frame),
+        s: &PedState,
+        k1: &PedState,
+        h: f64,
+    ) -> PedState {
+        let f = |frame, y: PedState| self.rate(&y, &self.legs(g, frame, &[], &y));
+        let half = 0.5 * h;
+        let k2 = f(frames.0, axpy(s, half, k1));
+        let k3 = f(frames.0, axpy(s, half, &k2));
+        let k4 = f(frames.1, axpy(s, h, &k3));
+        let sixth = h / 6.0;
+        std::array::from_fn(|j| rk4_combine(s[j], sixth, [k1[j], k2[j], k3[j], k4[j]]))
+    }
+
+    fn leg_lengths<Gr: Ground<Spot = S>>(
+        &self,
+        g: &Gr,
+        frame: Gr::Frame,
+        s: &PedState,
+        modes: &[f64],
+    ) -> [f64; 2] {
+        let len = |c: &Contact<S>| {
+            let (h, _) = g.motion(frame, &c.spot, modes);
             norm(s[0] - c.x_m, s[1] - h)
         };
         [
             len(&self.lead),
-            self.trail.as_ref().map_or(rest, |(c, _)| len(c)),
+            self.trail
+                .as_ref()
+                .map_or(self.p.rest_length_m, |t| len(&t.contact)),
         ]
     }
 
-    fn energy(&self, field: &Field, t: f64, y: &[f64]) -> f64 {
-        let s = &y[self.off..];
-        energy_j(&self.p, s[1], [s[2], s[3]], &self.leg_lengths(field, t, y))
+    fn energy<Gr: Ground<Spot = S>>(
+        &self,
+        g: &Gr,
+        frame: Gr::Frame,
+        s: &PedState,
+        modes: &[f64],
+    ) -> f64 {
+        energy_j(
+            &self.p,
+            s[1],
+            [s[2], s[3]],
+            &self.leg_lengths(g, frame, s, modes),
+        )
     }
 
     /// Event function, an event when it reaches ≥ 0: toe-off L_t − L_p in double support;
     /// after the CoM passed the leading foot, the touch-down condition of the foot rule.
-    fn event_value(&self, field: &Field, t: f64, y: &[f64]) -> Option<f64> {
-        let s = &y[self.off..];
+    #[inline]
+    fn event_value<Gr: Ground<Spot = S>>(
+        &self,
+        g: &Gr,
+        frame: Gr::Frame,
+        s: &PedState,
+        modes: &[f64],
+    ) -> Option<f64> {
         let lp = self.p.rest_length_m;
-        if let Some((trail, _)) = &self.trail {
-            let (h, _) = field.motion(&trail.phi, t, y);
-            return Some(norm(s[0] - trail.x_m, s[1] - h) - lp);
+        if let Some(t) = &self.trail {
+            let (h, _) = g.motion(frame, &t.contact.spot, modes);
+            return Some(norm(s[0] - t.contact.x_m, s[1] - h) - lp);
         }
         if !self.passed {
             return None;
@@ -266,33 +318,185 @@ impl Walker {
         Some(match self.p.foot_placement {
             FootPlacement::FixedStepLength => {
                 let xn = self.lead.x_m + self.p.step_length_m;
-                lp - norm(xn - s[0], s[1] - field.height_at(xn, t, y))
+                lp - norm(xn - s[0], s[1] - g.height_at(frame, xn, modes))
             }
             FootPlacement::FixedAttackAngle => {
                 let xn = s[0] + lp * self.rule_cos;
-                lp * self.rule_sin - (s[1] - field.height_at(xn, t, y))
+                lp * self.rule_sin - (s[1] - g.height_at(frame, xn, modes))
             }
         })
     }
 
-    fn foot_ahead(&self, y: &[f64]) -> f64 {
+    fn foot_ahead(&self, s: &PedState) -> f64 {
         match self.p.foot_placement {
             FootPlacement::FixedStepLength => self.lead.x_m + self.p.step_length_m,
-            FootPlacement::FixedAttackAngle => y[self.off] + self.p.rest_length_m * self.rule_cos,
+            FootPlacement::FixedAttackAngle => s[0] + self.p.rest_length_m * self.rule_cos,
         }
     }
 }
 
-/// Derivative buffers for RK4.
-#[derive(Default)]
+/// dy/dt at `y` with the ground in state `frame`; fills per-walker `legs` when given.
+fn derivative<Gr: Ground>(
+    g: &Gr,
+    walkers: &[Walker<Gr::Spot>],
+    frame: Gr::Frame,
+    y: &State,
+    dy: &mut State,
+    mut legs: Option<&mut [Legs]>,
+) {
+    g.modal_derivative(&y.modes, &mut dy.modes);
+    for (wi, (w, s)) in walkers.iter().zip(&y.peds).enumerate() {
+        if !w.active {
+            dy.peds[wi] = [0.0; PED_DOFS];
+            continue;
+        }
+        let l = w.legs(g, frame, &y.modes, s);
+        dy.peds[wi] = w.rate(s, &l);
+        w.load(g, &l, &mut dy.modes);
+        if let Some(out) = legs.as_deref_mut() {
+            out[wi] = l;
+        }
+    }
+}
+
+/// y + h k, per pedestrian.
+#[inline(always)]
+fn axpy(y: &PedState, h: f64, k: &PedState) -> PedState {
+    std::array::from_fn(|j| y[j] + h * k[j])
+}
+
+/// y + h/6 (k1 + 2 (k2 + k3) + k4) for one entry.
+#[inline(always)]
+fn rk4_combine(y: f64, sixth: f64, [a, b, c, d]: [f64; 4]) -> f64 {
+    y + sixth * (a + 2.0 * (b + c) + d)
+}
+
+/// RK4 stage buffers.
+struct Stages {
+    k2: State,
+    k3: State,
+    k4: State,
+    tmp: State,
+}
+
+/// Derivative and trial buffers of a step.
 struct Scratch {
-    k1: Vec<f64>,
-    k2: Vec<f64>,
-    k3: Vec<f64>,
-    k4: Vec<f64>,
-    tmp: Vec<f64>,
-    trial: Vec<f64>,
-    next: Vec<f64>,
+    k1: State,
+    stages: Stages,
+    trial: State,
+    next: State,
+}
+
+/// The fixed start of an integration pass: RK4 sub-steps of any length from (t, y) with
+/// k1 = f(t, y).
+struct Pass<'a, Gr: Ground> {
+    g: &'a Gr,
+    walkers: &'a [Walker<Gr::Spot>],
+    t: f64,
+    frame: Gr::Frame,
+    y: &'a State,
+    k1: &'a State,
+}
+
+impl<Gr: Ground> Pass<'_, Gr> {
+    /// One RK4 step of length h into `out`; returns the ground's frame at t + h. Without
+    /// modes each walker is stepped on its own; a structure couples them, so its stages run
+    /// over the whole state.
+    #[inline]
+    fn rk4(&self, h: f64, s: &mut Stages, out: &mut State) -> Gr::Frame {
+        let (g, w) = (self.g, self.walkers);
+        let (mid, end) = g.stage_frames(self.frame, self.t, h);
+        if g.n_modes() == 0 {
+            for (wi, walker) in w.iter().enumerate() {
+                let y = &self.y.peds[wi];
+                out.peds[wi] = if walker.active {
+                    walker.rk4_uncoupled(g, (mid, end), y, &self.k1.peds[wi], h)
+                } else {
+                    *y
+                };
+            }
+            return end;
+        }
+        let half = 0.5 * h;
+        s.tmp.set_axpy(self.y, half, self.k1);
+        derivative(g, w, mid, &s.tmp, &mut s.k2, None);
+        s.tmp.set_axpy(self.y, half, &s.k2);
+        derivative(g, w, mid, &s.tmp, &mut s.k3, None);
+        s.tmp.set_axpy(self.y, h, &s.k3);
+        derivative(g, w, end, &s.tmp, &mut s.k4, None);
+        out.set_rk4(self.y, h / 6.0, [self.k1, &s.k2, &s.k3, &s.k4]);
+        end
+    }
+
+    /// Earliest event within (t, t + h] given the full-step result `next` (frame `end`): its
+    /// offset from t (regula falsi, Illinois variant, on RK4 sub-steps) and the walker.
+    fn first_event(
+        &self,
+        h: f64,
+        dt: f64,
+        end: Gr::Frame,
+        next: &State,
+        s: &mut Stages,
+        trial: &mut State,
+    ) -> Option<(f64, usize)> {
+        let (g, y) = (self.g, self.y);
+        let mut first: Option<(f64, usize)> = None;
+        for (wi, w) in self.walkers.iter().enumerate().filter(|(_, w)| w.active) {
+            let Some(g1) = w.event_value(g, end, &next.peds[wi], &next.modes) else {
+                continue;
+            };
+            if g1 < 0.0 {
+                continue;
+            }
+            let g0 = w
+                .event_value(g, self.frame, &y.peds[wi], &y.modes)
+                .unwrap_or(-1.0);
+            let tau = if g0 >= 0.0 {
+                0.0
+            } else {
+                let (mut lo, mut hi, mut glo, mut ghi) = (0.0, h, g0, g1);
+                let mut side = 0i8;
+                for _ in 0..40 {
+                    if hi - lo <= 1e-12 * dt {
+                        break;
+                    }
+                    let mid = (lo * ghi - hi * glo) / (ghi - glo);
+                    let mid = if mid > lo && mid < hi {
+                        mid
+                    } else {
+                        0.5 * (lo + hi)
+                    };
+                    let frame = self.rk4(mid, s, trial);
+                    let gm = w
+                        .event_value(g, frame, &trial.peds[wi], &trial.modes)
+                        .unwrap_or(-1.0);
+                    if gm >= 0.0 {
+                        hi = mid;
+                        ghi = gm;
+                        if side == 1 {
+                            glo *= 0.5;
+                        }
+                        side = 1;
+                    } else {
+                        lo = mid;
+                        glo = gm;
+                        if side == -1 {
+                            ghi *= 0.5;
+                        }
+                        side = -1;
+                    }
+                    if ghi.abs() < 1e-13 {
+                        break;
+                    }
+                }
+                hi
+            };
+            if first.is_none_or(|(best, _)| tau < best) {
+                first = Some((tau, wi));
+            }
+        }
+        first
+    }
 }
 
 /// Recorded channels (when asked).
@@ -313,13 +517,50 @@ const WALKER_CHANNELS: [&str; 9] = [
     "work_j",
 ];
 
+/// Simulate `pedestrians` (with resolved `starts`) on `surface`, monomorphised for its kind.
+pub(super) fn run_on(
+    surface: &Surface,
+    pedestrians: &[BipedalPedestrian],
+    starts: &[StartState],
+    settings: &GaitSettings,
+    record: bool,
+) -> GaitResponse {
+    fn complete<Gr: Ground>(mut run: Run<Gr>) -> GaitResponse {
+        run.run_to_end();
+        run.finish()
+    }
+    let args = (pedestrians, starts, settings, record);
+    match surface {
+        Surface::Rigid => complete(Run::new(Rigid, Vec::new(), args)),
+        Surface::Prescribed(m) => {
+            complete(Run::new(Platform::new(*m, settings.dt_s), Vec::new(), args))
+        }
+        Surface::Modal(s) => complete(Run::new(Modal::new(s), response_points(s), args)),
+    }
+}
+
+/// Response points of a structure with the mode-shape values there.
+fn response_points(s: &Structure) -> Vec<(String, Vec<f64>)> {
+    s.points
+        .iter()
+        .map(|p| {
+            (
+                p.name.clone(),
+                s.modes.iter().map(|m| m.shape.value(p.x_m)).collect(),
+            )
+        })
+        .collect()
+}
+
 /// A run in progress.
-pub(super) struct Run {
-    field: Field,
-    walkers: Vec<Walker>,
+pub(super) struct Run<Gr: Ground> {
+    ground: Gr,
+    walkers: Vec<Walker<Gr::Spot>>,
     points_phi: Vec<(String, Vec<f64>)>,
     points: Vec<Vec<f64>>,
-    y: Vec<f64>,
+    y: State,
+    /// The ground's frame at `t`.
+    frame: Gr::Frame,
     t: f64,
     n: usize,
     end_n: Option<usize>,
@@ -327,68 +568,34 @@ pub(super) struct Run {
     tail_s: f64,
     transient_s: f64,
     events: Vec<GaitEvent>,
-    aux: Vec<Aux>,
+    legs: Vec<Legs>,
     scratch: Scratch,
     recorder: Option<Recorder>,
 }
 
-impl Run {
+impl<Gr: Ground> Run<Gr> {
+    /// A run on `ground` with modal response points `points_phi` (name, φ_i there); `args` are
+    /// the pedestrians, their start states, the settings and whether to record time series.
     pub(super) fn new(
-        surface: &Surface,
-        pedestrians: &[BipedalPedestrian],
-        starts: &[StartState],
-        settings: &GaitSettings,
-        record: bool,
+        ground: Gr,
+        points_phi: Vec<(String, Vec<f64>)>,
+        args: (&[BipedalPedestrian], &[StartState], &GaitSettings, bool),
     ) -> Self {
-        let (field, points_phi) = match surface {
-            Surface::Rigid => (Field::Rigid, Vec::new()),
-            Surface::Prescribed(m) => (Field::Sine(*m), Vec::new()),
-            Surface::Modal(s) => {
-                let modes = s
-                    .modes
-                    .iter()
-                    .map(|m| ModeDyn {
-                        mass_kg: m.mass_kg,
-                        stiffness_n_per_m: m.stiffness_n_per_m(),
-                        damping_n_s_per_m: m.damping_n_s_per_m(),
-                        omega: m.omega(),
-                    })
-                    .collect();
-                let points = s
-                    .points
-                    .iter()
-                    .map(|p| {
-                        (
-                            p.name.clone(),
-                            s.modes.iter().map(|m| m.shape.value(p.x_m)).collect(),
-                        )
-                    })
-                    .collect();
-                (
-                    Field::Modal {
-                        modes,
-                        tables: s.shape_tables(),
-                        length_m: s.length_m,
-                    },
-                    points,
-                )
-            }
-        };
-        let nm = field.n_modes();
+        let (pedestrians, starts, settings, record) = args;
+        let nm = ground.n_modes();
         let dt = settings.dt_s;
-        let walkers: Vec<Walker> = pedestrians
+        let walkers: Vec<Walker<Gr::Spot>> = pedestrians
             .iter()
             .zip(starts)
-            .enumerate()
-            .map(|(i, (p, s))| Walker::new(p, *s, 2 * nm + i * PED_DOFS, dt))
+            .map(|(p, s)| Walker::new(p, *s, settings, ground.spot(0.0)))
             .collect();
-        let len = 2 * nm + walkers.len() * PED_DOFS;
+        let np = walkers.len();
         let end_n = settings.duration_s.map(|d| (d / dt).round() as usize);
-        let buf = || vec![0.0; len];
+        let buf = || State::zeros(nm, np);
         Self {
             points: vec![Vec::new(); points_phi.len()],
             points_phi,
-            aux: vec![Aux::default(); walkers.len()],
+            legs: vec![Legs::default(); np],
             recorder: record.then(|| Recorder {
                 t: Vec::new(),
                 per_walker: walkers
@@ -396,7 +603,8 @@ impl Run {
                     .map(|_| std::array::from_fn(|_| Vec::new()))
                     .collect(),
             }),
-            field,
+            frame: ground.frame(0.0),
+            ground,
             walkers,
             y: buf(),
             t: 0.0,
@@ -408,158 +616,62 @@ impl Run {
             events: Vec::new(),
             scratch: Scratch {
                 k1: buf(),
-                k2: buf(),
-                k3: buf(),
-                k4: buf(),
-                tmp: buf(),
+                stages: Stages {
+                    k2: buf(),
+                    k3: buf(),
+                    k4: buf(),
+                    tmp: buf(),
+                },
                 trial: buf(),
                 next: buf(),
             },
         }
     }
 
-    /// dy/dt at (t, y); fills per-walker `aux` when given.
-    fn deriv(
-        field: &Field,
-        walkers: &[Walker],
-        t: f64,
-        y: &[f64],
-        dy: &mut [f64],
-        mut aux: Option<&mut [Aux]>,
-    ) {
-        let nm = field.n_modes();
-        if let Field::Modal { modes, .. } = field {
-            for (i, m) in modes.iter().enumerate() {
-                dy[i] = y[nm + i];
-                dy[nm + i] =
-                    -(m.damping_n_s_per_m * y[nm + i] + m.stiffness_n_per_m * y[i]) / m.mass_kg;
-            }
-        }
-        for (wi, w) in walkers.iter().enumerate() {
-            let o = w.off;
-            if !w.active {
-                dy[o..o + PED_DOFS].fill(0.0);
-                continue;
-            }
-            let legs = w.legs(field, t, y, aux.as_deref_mut().map(|a| &mut a[wi]));
-            let (mut fx, mut fz) = (0.0, 0.0);
-            for f in [legs.lead, legs.trail].into_iter().flatten() {
-                fx += f.fx_n;
-                fz += f.fz_n;
-            }
-            let m = w.p.mass_kg;
-            let (xd, zd) = (y[o + 2], y[o + 3]);
-            dy[o] = xd;
-            dy[o + 1] = zd;
-            dy[o + 3] = fz / m - G;
-            match w.p.dof {
-                Dof::One => {
-                    dy[o + 2] = 0.0;
-                    dy[o + 4] = -fx * xd;
-                }
-                Dof::Two => {
-                    dy[o + 2] = (fx + w.f_ctrl) / m;
-                    dy[o + 4] = w.f_ctrl * xd;
-                }
-            }
-            if let Field::Modal { modes, .. } = field {
-                let feet = [
-                    (legs.lead, &w.lead.phi),
-                    (
-                        legs.trail,
-                        w.trail.as_ref().map_or(&w.lead.phi, |t| &t.0.phi),
-                    ),
-                ];
-                for (f, phi) in feet {
-                    if let Some(f) = f {
-                        for (i, mode) in modes.iter().enumerate() {
-                            dy[nm + i] -= f.fz_n * phi[i] / mode.mass_kg;
-                        }
-                    }
-                }
-            }
-        }
-    }
-
-    /// One RK4 step of length h from (t, y) with k1 = f(t, y) given; result in `out`.
-    #[allow(clippy::too_many_arguments)]
-    fn rk4(
-        field: &Field,
-        walkers: &[Walker],
-        t: f64,
-        y: &[f64],
-        h: f64,
-        k1: &[f64],
-        s: &mut RkBuf<'_>,
-        out: &mut [f64],
-    ) {
-        let half = 0.5 * h;
-        axpy(s.tmp, y, half, k1);
-        Self::deriv(field, walkers, t + half, &s.tmp[..], &mut s.k2[..], None);
-        axpy(s.tmp, y, half, s.k2);
-        Self::deriv(field, walkers, t + half, &s.tmp[..], &mut s.k3[..], None);
-        axpy(s.tmp, y, h, s.k3);
-        Self::deriv(field, walkers, t + h, &s.tmp[..], &mut s.k4[..], None);
-        let sixth = h / 6.0;
-        for ((((o, yi), a), (b, c)), d) in out
-            .iter_mut()
-            .zip(y)
-            .zip(k1)
-            .zip(s.k2.iter().zip(s.k3.iter()))
-            .zip(s.k4.iter())
-        {
-            *o = yi + sixth * (a + 2.0 * (b + c) + d);
-        }
-    }
-
     /// Place walkers whose entry is at sample n at their first touch-down.
     fn activate(&mut self) {
-        for wi in 0..self.walkers.len() {
-            if self.walkers[wi].entry_step != self.n
-                || self.walkers[wi].active
-                || self.walkers[wi].done
-            {
+        let (g, frame) = (&self.ground, self.frame);
+        for (wi, w) in self.walkers.iter_mut().enumerate() {
+            if w.entry_step != self.n || w.active || w.done {
                 continue;
             }
-            let w = &mut self.walkers[wi];
             let st = w.start;
             let lp = w.p.rest_length_m;
             let (sin0, cos0) = st.attack_angle_deg.to_radians().sin_cos();
             let x_lead = w.x0_m + lp * cos0;
             let x_trail = x_lead - st.step_length_m;
-            let mut phi_l = Vec::new();
-            let mut phi_t = Vec::new();
-            self.field.shape_at(x_lead, &mut phi_l);
-            self.field.shape_at(x_trail, &mut phi_t);
-            let (y_lead, _) = self.field.motion(&phi_l, self.t, &self.y);
-            let (y_trail, _) = self.field.motion(&phi_t, self.t, &self.y);
-            let o = w.off;
+            let (spot_l, spot_t) = (g.spot(x_lead), g.spot(x_trail));
+            let (y_lead, _) = g.motion(frame, &spot_l, &self.y.modes);
+            let (y_trail, _) = g.motion(frame, &spot_t, &self.y.modes);
             let z = y_lead + lp * sin0;
-            self.y[o..o + PED_DOFS].copy_from_slice(&[
+            self.y.peds[wi] = [
                 w.x0_m,
                 z,
                 st.forward_velocity_mps,
                 st.vertical_velocity_mps,
                 0.0,
-            ]);
+            ];
             let lt0 = norm(w.x0_m - x_trail, z - y_trail);
             w.lead = Contact {
                 x_m: x_lead,
                 foot: Foot::Right,
-                phi: phi_l,
+                spot: spot_l,
             };
-            w.trail = Some((
-                Contact {
+            w.trail = Some(Trail {
+                contact: Contact {
                     x_m: x_trail,
                     foot: Foot::Left,
-                    phi: phi_t,
+                    spot: spot_t,
                 },
-                lt0,
-            ));
+                transition: DampingTransition::new(lt0, lp),
+            });
             w.active = true;
             w.passed = false;
             w.last_td_s = self.t;
-            w.grf_t0_s = self.t;
+            if let Some(end) = self.end_n {
+                w.grf
+                    .reserve((end + 1).saturating_sub(w.entry_step + w.grf_skip));
+            }
             w.e0 = match (w.p.dof, st.energy_j, w.p.energy) {
                 (Dof::One, _, _) => 0.0,
                 (Dof::Two, Some(e), _) | (Dof::Two, None, Energy::Joules(e)) => e,
@@ -573,7 +685,7 @@ impl Run {
             if w.p.dof == Dof::Two {
                 w.start.energy_j = Some(w.e0);
             }
-            let phase = self.field.phase_deg(&w.lead.phi, self.t, &self.y);
+            let phase = g.phase_deg(self.t, frame, &w.lead.spot, &self.y.modes);
             w.steps.push(StepRecord {
                 td_time_s: self.t,
                 td_com_x_m: w.x0_m,
@@ -603,13 +715,12 @@ impl Run {
 
     /// BM2 control force F = (E0 − E)/(ẋ dt) when E < E0, held over the step (Eqs. 29–31, 42).
     fn control(&mut self) {
-        for w in self
-            .walkers
-            .iter_mut()
-            .filter(|w| w.active && w.p.dof == Dof::Two)
-        {
-            let e = w.energy(&self.field, self.t, &self.y);
-            let xd = self.y[w.off + 2];
+        for (w, s) in self.walkers.iter_mut().zip(&self.y.peds) {
+            if !(w.active && w.p.dof == Dof::Two) {
+                continue;
+            }
+            let e = w.energy(&self.ground, self.frame, s, &self.y.modes);
+            let xd = s[2];
             w.f_ctrl = if e < w.e0 && xd > 0.0 {
                 (w.e0 - e) / (xd * self.dt)
             } else {
@@ -618,156 +729,107 @@ impl Run {
         }
     }
 
+    /// k1 = f(t_n, y_n) into the scratch buffer, with the per-walker samples when asked.
+    fn first_stage(&mut self, with_legs: bool) {
+        derivative(
+            &self.ground,
+            &self.walkers,
+            self.frame,
+            &self.y,
+            &mut self.scratch.k1,
+            with_legs.then_some(&mut self.legs[..]),
+        );
+    }
+
     /// Advance one dt from sample n, handling events; k1 = f(t_n, y_n) in the scratch buffer.
     fn step(&mut self) {
-        let mut scratch = std::mem::take(&mut self.scratch);
-        let Scratch {
-            k1,
-            k2,
-            k3,
-            k4,
-            tmp,
-            trial,
-            next,
-        } = &mut scratch;
-        let mut buf = RkBuf { k2, k3, k4, tmp };
         let t_end = (self.n + 1) as f64 * self.dt;
         let mut t = self.t;
+        let mut frame = self.frame;
         let mut rem = self.dt;
-        for _ in 0..=MAX_EVENTS_PER_STEP {
-            Self::rk4(
-                &self.field,
-                &self.walkers,
+        let mut carried = None;
+        for pass in 0..=MAX_EVENTS_PER_STEP {
+            let sc = &mut self.scratch;
+            let p = Pass {
+                g: &self.ground,
+                walkers: &self.walkers,
                 t,
-                &self.y,
-                rem,
-                k1,
-                &mut buf,
-                next,
-            );
-            let mut first: Option<(f64, usize)> = None;
-            for (wi, w) in self.walkers.iter().enumerate().filter(|(_, w)| w.active) {
-                let Some(g1) = w.event_value(&self.field, t + rem, next) else {
-                    continue;
-                };
-                if g1 < 0.0 {
-                    continue;
+                frame,
+                y: &self.y,
+                k1: &sc.k1,
+            };
+            let end = p.rk4(rem, &mut sc.stages, &mut sc.next);
+            let found = p.first_event(rem, self.dt, end, &sc.next, &mut sc.stages, &mut sc.trial);
+            let Some((tau, wi)) = found else {
+                std::mem::swap(&mut self.y, &mut sc.next);
+                if pass == 0 {
+                    carried = Some(end);
                 }
-                let g0 = w.event_value(&self.field, t, &self.y).unwrap_or(-1.0);
-                let tau = if g0 >= 0.0 {
-                    0.0
-                } else {
-                    let (mut lo, mut hi, mut glo, mut ghi) = (0.0, rem, g0, g1);
-                    let mut side = 0i8;
-                    for _ in 0..40 {
-                        if hi - lo <= 1e-12 * self.dt {
-                            break;
-                        }
-                        let mid = (lo * ghi - hi * glo) / (ghi - glo);
-                        let mid = if mid > lo && mid < hi {
-                            mid
-                        } else {
-                            0.5 * (lo + hi)
-                        };
-                        Self::rk4(
-                            &self.field,
-                            &self.walkers,
-                            t,
-                            &self.y,
-                            mid,
-                            k1,
-                            &mut buf,
-                            trial,
-                        );
-                        let g = w.event_value(&self.field, t + mid, trial).unwrap_or(-1.0);
-                        if g >= 0.0 {
-                            hi = mid;
-                            ghi = g;
-                            if side == 1 {
-                                glo *= 0.5;
-                            }
-                            side = 1;
-                        } else {
-                            lo = mid;
-                            glo = g;
-                            if side == -1 {
-                                ghi *= 0.5;
-                            }
-                            side = -1;
-                        }
-                        if ghi.abs() < 1e-13 {
-                            break;
-                        }
-                    }
-                    hi
-                };
-                if first.is_none_or(|(best, _)| tau < best) {
-                    first = Some((tau, wi));
-                }
-            }
-            let Some((tau, wi)) = first else {
-                std::mem::swap(&mut self.y, next);
                 break;
             };
             if tau > 0.0 {
-                Self::rk4(
-                    &self.field,
-                    &self.walkers,
-                    t,
-                    &self.y,
-                    tau,
-                    k1,
-                    &mut buf,
-                    trial,
-                );
-                std::mem::swap(&mut self.y, trial);
+                frame = p.rk4(tau, &mut sc.stages, &mut sc.trial);
+                std::mem::swap(&mut self.y, &mut sc.trial);
             }
             t += tau;
             rem = t_end - t;
             self.update_passed();
-            self.apply_event(wi, t);
+            self.apply_event(wi, t, frame);
             if rem <= 1e-9 * self.dt {
                 break;
             }
-            Self::deriv(&self.field, &self.walkers, t, &self.y, k1, None);
+            derivative(
+                &self.ground,
+                &self.walkers,
+                frame,
+                &self.y,
+                &mut self.scratch.k1,
+                None,
+            );
         }
-        self.scratch = scratch;
         self.n += 1;
         self.t = t_end;
+        self.frame = match carried {
+            Some(f) if !self.n.is_multiple_of(REANCHOR_STEPS) => f,
+            _ => self.ground.frame(t_end),
+        };
         self.update_passed();
     }
 
     fn update_passed(&mut self) {
-        for w in self.walkers.iter_mut().filter(|w| w.active && !w.passed) {
-            w.passed = self.y[w.off] >= w.lead.x_m;
+        for (w, s) in self.walkers.iter_mut().zip(&self.y.peds) {
+            if w.active && !w.passed {
+                w.passed = s[0] >= w.lead.x_m;
+            }
         }
     }
 
-    fn apply_event(&mut self, wi: usize, t: f64) {
+    fn apply_event(&mut self, wi: usize, t: f64, frame: Gr::Frame) {
+        let g = &self.ground;
         let w = &mut self.walkers[wi];
         if w.trail.is_some() {
             toe_off(w, wi, t, &mut self.events);
             return;
         }
-        let o = w.off;
-        let x_new = w.foot_ahead(&self.y);
-        let mut phi = Vec::new();
-        self.field.shape_at(x_new, &mut phi);
-        let (y_new, _) = self.field.motion(&phi, t, &self.y);
-        let (yl, _) = self.field.motion(&w.lead.phi, t, &self.y);
-        let (x, z) = (self.y[o], self.y[o + 1]);
+        let s = self.y.peds[wi];
+        let modes = &self.y.modes;
+        let x_new = w.foot_ahead(&s);
+        let spot = g.spot(x_new);
+        let (y_new, _) = g.motion(frame, &spot, modes);
+        let (yl, _) = g.motion(frame, &w.lead.spot, modes);
+        let (x, z) = (s[0], s[1]);
         let lt0 = norm(x - w.lead.x_m, z - yl);
         let foot = match w.lead.foot {
             Foot::Right => Foot::Left,
             Foot::Left => Foot::Right,
         };
-        let phase = self.field.phase_deg(&phi, t, &self.y);
+        let phase = g.phase_deg(t, frame, &spot, modes);
         let old_lead = std::mem::replace(
             &mut w.lead,
             Contact {
                 x_m: x_new,
                 foot,
-                phi,
+                spot,
             },
         );
         w.steps.push(StepRecord {
@@ -776,15 +838,18 @@ impl Run {
             foot_x_m: x_new,
             foot_y_m: y_new,
             attack_angle_deg: (z - y_new).atan2(x_new - x).to_degrees(),
-            td_vertical_velocity_mps: self.y[o + 3],
-            td_forward_velocity_mps: self.y[o + 2],
+            td_vertical_velocity_mps: s[3],
+            td_forward_velocity_mps: s[2],
             step_length_m: x_new - old_lead.x_m,
             surface_phase_deg: phase,
             to_time_s: None,
             max_leg_grf_n: 0.0,
             min_axial_n: f64::INFINITY,
         });
-        w.trail = Some((old_lead, lt0));
+        w.trail = Some(Trail {
+            contact: old_lead,
+            transition: DampingTransition::new(lt0, w.p.rest_length_m),
+        });
         w.passed = false;
         w.last_td_s = t;
         self.events.push(GaitEvent {
@@ -802,23 +867,24 @@ impl Run {
     /// Record sample n from the k1 evaluation (forces, accelerations, channels).
     fn record(&mut self) {
         let k1 = &self.scratch.k1;
-        if let Field::Modal { modes, .. } = &self.field {
-            let nm = modes.len();
-            for ((_, phi), series) in self.points_phi.iter().zip(&mut self.points) {
-                series.push(phi.iter().enumerate().map(|(i, p)| p * k1[nm + i]).sum());
-            }
+        let nm = self.ground.n_modes();
+        for ((_, phi), series) in self.points_phi.iter().zip(&mut self.points) {
+            series.push(
+                phi.iter()
+                    .enumerate()
+                    .map(|(i, p)| p * k1.modes[nm + i])
+                    .sum(),
+            );
         }
-        for (w, a) in self.walkers.iter_mut().zip(&self.aux) {
+        for (w, a) in self.walkers.iter_mut().zip(&self.legs) {
             if !w.active {
                 continue;
             }
-            let (fl, ft) = (
-                a.legs.lead.map_or(0.0, |f| f.fz_n),
-                a.legs.trail.map_or(0.0, |f| f.fz_n),
-            );
-            w.grf.push(fl + ft);
+            if self.n >= w.entry_step + w.grf_skip {
+                w.grf.push(a.lead.fz_n + a.trail.map_or(0.0, |f| f.fz_n));
+            }
             if let Some(step) = w.steps.last_mut() {
-                for f in [a.legs.lead, a.legs.trail].into_iter().flatten() {
+                for f in std::iter::once(&a.lead).chain(&a.trail) {
                     step.max_leg_grf_n = step.max_leg_grf_n.max(f.fz_n);
                     step.min_axial_n = step.min_axial_n.min(f.axial_n);
                 }
@@ -828,8 +894,8 @@ impl Run {
             return;
         };
         rec.t.push(self.t);
-        for ((w, a), ch) in self.walkers.iter().zip(&self.aux).zip(&mut rec.per_walker) {
-            let s = &self.y[w.off..w.off + PED_DOFS];
+        let walkers = self.walkers.iter().zip(&self.y.peds).zip(&self.legs);
+        for (((w, s), a), ch) in walkers.zip(&mut rec.per_walker) {
             let (active, lead_right) = (w.active, w.lead.foot == Foot::Right);
             let f = |l: Option<LegForce>| {
                 if active {
@@ -838,7 +904,7 @@ impl Run {
                     0.0
                 }
             };
-            let (fl, ft) = (f(a.legs.lead), f(a.legs.trail));
+            let (fl, ft) = (f(Some(a.lead)), f(a.trail));
             let (yl, yt) = (
                 a.y_lead,
                 if w.trail.is_some() {
@@ -853,7 +919,7 @@ impl Run {
                 (ft, fl, yt, yl)
             };
             let energy = if active {
-                w.energy(&self.field, self.t, &self.y)
+                w.energy(&self.ground, self.frame, s, &self.y.modes)
             } else {
                 0.0
             };
@@ -866,15 +932,16 @@ impl Run {
         }
     }
 
-    /// Fall, backwards, stall and exit checks after a step.
+    /// Fall, backwards, stall and exit checks after a step; the end time is set once every
+    /// walker is done.
     fn check_walkers(&mut self) {
-        let length = match &self.field {
-            Field::Modal { length_m, .. } => Some(*length_m),
-            _ => None,
-        };
-        for w in self.walkers.iter_mut().filter(|w| w.active) {
-            let s = &self.y[w.off..w.off + PED_DOFS];
-            let (h, _) = self.field.motion(&w.lead.phi, self.t, &self.y);
+        let length = self.ground.length_m();
+        let mut changed = false;
+        for (w, s) in self.walkers.iter_mut().zip(&self.y.peds) {
+            if !w.active {
+                continue;
+            }
+            let (h, _) = self.ground.motion(self.frame, &w.lead.spot, &self.y.modes);
             let status = if s[1] - h < FALL_FRACTION * w.p.rest_length_m {
                 GaitStatus::Fell { t_s: self.t }
             } else if s[2] < 0.0 {
@@ -888,6 +955,7 @@ impl Run {
                 w.status = status;
                 w.active = false;
                 w.done = true;
+                changed = true;
             }
             if let Some(l) = length
                 && w.exited_at.is_none()
@@ -895,9 +963,10 @@ impl Run {
             {
                 w.exited_at = Some(self.t);
                 w.done = true;
+                changed = true;
             }
         }
-        if self.walkers.iter().all(|w| w.done) {
+        if changed && self.walkers.iter().all(|w| w.done) {
             let stop = ((self.t + self.tail_s) / self.dt).round() as usize;
             self.end_n = Some(self.end_n.map_or(stop, |e| e.min(stop)));
         }
@@ -908,14 +977,7 @@ impl Run {
         loop {
             self.activate();
             self.control();
-            Self::deriv(
-                &self.field,
-                &self.walkers,
-                self.t,
-                &self.y,
-                &mut self.scratch.k1,
-                Some(&mut self.aux),
-            );
+            self.first_stage(true);
             self.record();
             if self.end_n.is_some_and(|e| self.n >= e) {
                 break;
@@ -933,14 +995,7 @@ impl Run {
             }
             self.activate();
             self.control();
-            Self::deriv(
-                &self.field,
-                &self.walkers,
-                self.t,
-                &self.y,
-                &mut self.scratch.k1,
-                None,
-            );
+            self.first_stage(false);
             self.step();
             self.check_walkers();
         }
@@ -955,22 +1010,19 @@ impl Run {
 
     pub(super) fn finish(self) -> GaitResponse {
         let dt = self.dt;
-        let window = match &self.field {
-            Field::Modal { .. } => {
-                let start = self
-                    .walkers
-                    .iter()
-                    .map(|w| w.entry_time_s)
-                    .fold(f64::INFINITY, f64::min);
-                let end = self
-                    .walkers
-                    .iter()
-                    .map(|w| w.exited_at.unwrap_or(self.t))
-                    .fold(0.0, f64::max);
-                Some((start, end))
-            }
-            _ => None,
-        };
+        let window = self.ground.length_m().map(|_| {
+            let start = self
+                .walkers
+                .iter()
+                .map(|w| w.entry_time_s)
+                .fold(f64::INFINITY, f64::min);
+            let end = self
+                .walkers
+                .iter()
+                .map(|w| w.exited_at.unwrap_or(self.t))
+                .fold(0.0, f64::max);
+            (start, end)
+        });
         let series = self.recorder.map(|rec| {
             let mut channels = Vec::new();
             for (i, ch) in rec.per_walker.into_iter().enumerate() {
@@ -1025,30 +1077,14 @@ impl Run {
     }
 }
 
-/// RK4 stage buffers borrowed from [`Scratch`].
-struct RkBuf<'a> {
-    k2: &'a mut Vec<f64>,
-    k3: &'a mut Vec<f64>,
-    k4: &'a mut Vec<f64>,
-    tmp: &'a mut Vec<f64>,
-}
-
 /// √(a² + b²) without libm's overflow-safe (and slower) hypot; lengths here are O(1 m).
 #[inline]
 fn norm(a: f64, b: f64) -> f64 {
     (a * a + b * b).sqrt()
 }
 
-/// out = y + h k.
-#[inline]
-fn axpy(out: &mut [f64], y: &[f64], h: f64, k: &[f64]) {
-    for ((o, yi), ki) in out.iter_mut().zip(y).zip(k) {
-        *o = yi + h * ki;
-    }
-}
-
-fn toe_off(w: &mut Walker, wi: usize, t: f64, events: &mut Vec<GaitEvent>) {
-    if let Some((trail, _)) = w.trail.take() {
+fn toe_off<S>(w: &mut Walker<S>, wi: usize, t: f64, events: &mut Vec<GaitEvent>) {
+    if let Some(trail) = w.trail.take() {
         if let Some(step) = w.steps.last_mut() {
             step.to_time_s = Some(t);
         }
@@ -1056,8 +1092,8 @@ fn toe_off(w: &mut Walker, wi: usize, t: f64, events: &mut Vec<GaitEvent>) {
             pedestrian: wi,
             kind: EventKind::ToeOff,
             t_s: t,
-            foot: trail.foot,
-            foot_x_m: trail.x_m,
+            foot: trail.contact.foot,
+            foot_x_m: trail.contact.x_m,
         });
     }
 }
