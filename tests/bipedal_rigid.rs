@@ -117,24 +117,6 @@ fn table_a4_bm2() {
     assert!(ok >= 29, "BM2 hits f_s and DLF1 on {ok}/34 rows");
 }
 
-/// Table 42 set 3 parameters (80 kg), starting from the Ruiz 2022 law's θ0 and ż0 at
-/// h = 1.75 m, v = 1.06 m/s.
-fn table42_set3() -> BipedalParams {
-    BipedalParams {
-        mass_kg: 80.0,
-        dof: Dof::One,
-        rest_length_m: 1.17,
-        leg_stiffness_n_per_m: 15_600.0,
-        damping_ratio: 0.03,
-        attack_angle_deg: 71.51,
-        vertical_velocity_mps: -0.188,
-        forward_velocity_mps: 1.06,
-        step_length_m: 0.68,
-        energy: Energy::Initial,
-        foot_placement: FootPlacement::FixedStepLength,
-    }
-}
-
 /// Table 42 set 3: DLF1 0.24 ± 0.01, converged θ0 68.78° ± 0.3°, ż0 −0.24 (MODELS.md −0.244).
 #[test]
 fn table42_set3_converged() {
@@ -142,7 +124,8 @@ fn table42_set3_converged() {
         duration_s: Some(20.0),
         ..GaitSettings::default()
     };
-    let start = converge_start(&table42_set3(), &settings).expect("converges");
+    let start = converge_start(&table42_set3(FootPlacement::FixedStepLength), &settings)
+        .expect("converges");
     println!("Table 42 set 3 converged start: {start:?}");
     assert!(
         (start.attack_angle_deg - 68.78).abs() <= 0.3,
@@ -154,7 +137,12 @@ fn table42_set3_converged() {
         "ż0 {}",
         start.vertical_velocity_mps
     );
-    let m = walk(table42_set3(), InitialConditions::Converged, 1e-3, 20.0);
+    let m = walk(
+        table42_set3(FootPlacement::FixedStepLength),
+        InitialConditions::Converged,
+        1e-3,
+        20.0,
+    );
     println!(
         "Table 42 set 3: fs {:.3} v {:.3} DLF1 {:.3}",
         m.fs_hz, m.v_mps, m.dlf[0]
@@ -262,7 +250,7 @@ fn unstable_gait_is_a_status() {
         rest_length_m: 1.10,
         leg_stiffness_n_per_m: 21_720.0,
         damping_ratio: -0.20,
-        ..table42_set3()
+        ..table42_set3(FootPlacement::FixedStepLength)
     };
     let settings = GaitSettings {
         duration_s: Some(20.0),

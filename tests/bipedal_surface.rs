@@ -3,6 +3,8 @@
 
 mod bipedal_common;
 
+use bipedal_common::table42_set3;
+
 use stride::metrics::gait::GaitMetrics;
 use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};
 use stride::solver::bipedal::{
@@ -202,23 +204,6 @@ fn aberfeldy() -> Surface {
             x_m: 31.5,
         }],
     })
-}
-
-/// Table 42 set 3, starting from the Ruiz 2022 θ0 and ż0 (h = 1.75 m, v = 1.06 m/s).
-fn table42_set3(foot_placement: FootPlacement) -> BipedalParams {
-    BipedalParams {
-        mass_kg: 80.0,
-        dof: Dof::One,
-        rest_length_m: 1.17,
-        leg_stiffness_n_per_m: 15_600.0,
-        damping_ratio: 0.03,
-        attack_angle_deg: 71.51,
-        vertical_velocity_mps: -0.188,
-        forward_velocity_mps: 1.06,
-        step_length_m: 0.68,
-        energy: Energy::Initial,
-        foot_placement,
-    }
 }
 
 fn cross(params: BipedalParams) -> (GaitResponse, f64) {

@@ -66,3 +66,20 @@ pub fn table_a4_params(row: &HashMap<String, String>, dof: Dof) -> BipedalParams
 pub fn label(row: &HashMap<String, String>) -> String {
     format!("{} {}", row["walking_scenario"], row["crossing"])
 }
+
+/// Table 42 set 3 (80 kg, L_p 1.17 m, k_leg 15.6 kN/m, ξ 3 %, d_s 0.68 m, v 1.06 m/s), starting from the Ruiz 2022 θ0 and ż0 (h = 1.75 m, v = 1.06 m/s).
+pub fn table42_set3(foot_placement: FootPlacement) -> BipedalParams {
+    BipedalParams {
+        mass_kg: 80.0,
+        dof: Dof::One,
+        rest_length_m: 1.17,
+        leg_stiffness_n_per_m: 15_600.0,
+        damping_ratio: 0.03,
+        attack_angle_deg: 71.51,
+        vertical_velocity_mps: -0.188,
+        forward_velocity_mps: 1.06,
+        step_length_m: 0.68,
+        energy: Energy::Initial,
+        foot_placement,
+    }
+}
