@@ -21,12 +21,7 @@ fn walk(
         duration_s: Some(duration_s),
         ..GaitSettings::default()
     };
-    let ped = BipedalPedestrian {
-        params,
-        x0_m: 0.0,
-        entry_time_s: 0.0,
-        initial,
-    };
+    let ped = at_origin(params, initial);
     let r = simulate(&Surface::Rigid, &[ped], &settings, false).expect("valid run");
     r.pedestrians[0].metrics.clone().expect("steady gait")
 }
@@ -86,12 +81,7 @@ fn table_a4_bm2() {
             duration_s: Some(20.0),
             ..GaitSettings::default()
         };
-        let ped = BipedalPedestrian {
-            params: printed,
-            x0_m: 0.0,
-            entry_time_s: 0.0,
-            initial: InitialConditions::Given,
-        };
+        let ped = at_origin(printed, InitialConditions::Given);
         let r = simulate(&Surface::Rigid, &[ped], &settings, false).expect("valid run");
         let printed_text = match &r.pedestrians[0].metrics {
             Ok(p) => {
@@ -200,12 +190,7 @@ fn undamped_energy_balance() {
             duration_s: Some(5.5),
             ..GaitSettings::default()
         };
-        let ped = BipedalPedestrian {
-            params,
-            x0_m: 0.0,
-            entry_time_s: 0.0,
-            initial: InitialConditions::Given,
-        };
+        let ped = at_origin(params, InitialConditions::Given);
         let r = simulate(&Surface::Rigid, &[ped], &settings, true).expect("valid run");
         let steps = r.pedestrians[0].steps.len();
         assert!(steps >= 10, "{dof:?}: only {steps} touch-downs");
@@ -256,12 +241,7 @@ fn unstable_gait_is_a_status() {
         duration_s: Some(20.0),
         ..GaitSettings::default()
     };
-    let ped = BipedalPedestrian {
-        params,
-        x0_m: 0.0,
-        entry_time_s: 0.0,
-        initial: InitialConditions::Given,
-    };
+    let ped = at_origin(params, InitialConditions::Given);
     let r = simulate(&Surface::Rigid, &[ped], &settings, false).expect("valid input");
     let o = &r.pedestrians[0];
     println!("Table 42 set 1: {:?}", o.status);

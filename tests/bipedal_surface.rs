@@ -3,7 +3,7 @@
 
 mod bipedal_common;
 
-use bipedal_common::table42_set3;
+use bipedal_common::{at_origin, table42_set3};
 
 use stride::metrics::gait::GaitMetrics;
 use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};
@@ -49,12 +49,7 @@ fn on_platform(params: BipedalParams, surface: Surface) -> GaitMetrics {
         duration_s: Some(30.0),
         ..GaitSettings::default()
     };
-    let ped = BipedalPedestrian {
-        params,
-        x0_m: 0.0,
-        entry_time_s: 0.0,
-        initial: InitialConditions::Converged,
-    };
+    let ped = at_origin(params, InitialConditions::Converged);
     let r = simulate(&surface, &[ped], &settings, false).expect("valid run");
     r.pedestrians[0].metrics.clone().expect("steady gait")
 }
@@ -164,12 +159,7 @@ fn bm2_on_platform_report() {
                 duration_s: Some(30.0),
                 ..GaitSettings::default()
             };
-            let ped = BipedalPedestrian {
-                params: table40_set2(fp),
-                x0_m: 0.0,
-                entry_time_s: 0.0,
-                initial: InitialConditions::Converged,
-            };
+            let ped = at_origin(table40_set2(fp), InitialConditions::Converged);
             let r = simulate(&platform(1.5, start), &[ped], &settings, false).expect("valid run");
             let o = &r.pedestrians[0];
             match &o.metrics {
@@ -207,12 +197,7 @@ fn aberfeldy() -> Surface {
 }
 
 fn cross(params: BipedalParams) -> (GaitResponse, f64) {
-    let ped = BipedalPedestrian {
-        params,
-        x0_m: 0.0,
-        entry_time_s: 0.0,
-        initial: InitialConditions::Converged,
-    };
+    let ped = at_origin(params, InitialConditions::Converged);
     let r = simulate(&aberfeldy(), &[ped], &GaitSettings::default(), false).expect("valid run");
     let peak = r.points[0].iter().fold(0.0_f64, |m, a| m.max(a.abs()));
     (r, peak)
@@ -293,12 +278,7 @@ fn aberfeldy_bm2_lin2023_report() {
             duration_s: Some(30.0),
             ..GaitSettings::default()
         };
-        let ped = BipedalPedestrian {
-            params,
-            x0_m: 0.0,
-            entry_time_s: 0.0,
-            initial: InitialConditions::Given,
-        };
+        let ped = at_origin(params, InitialConditions::Given);
         let rigid = simulate(&Surface::Rigid, &[ped], &settings, false).expect("valid run");
         let m = rigid.pedestrians[0].metrics.clone().expect("steady gait");
         let coupled =
@@ -320,12 +300,10 @@ fn aberfeldy_bm2_lin2023_report() {
 /// the first entry to the last exit, and the response differs from one pedestrian alone.
 #[test]
 fn two_pedestrians_on_aberfeldy() {
-    let p = BipedalPedestrian {
-        params: table42_set3(FootPlacement::FixedStepLength),
-        x0_m: 0.0,
-        entry_time_s: 0.0,
-        initial: InitialConditions::Converged,
-    };
+    let p = at_origin(
+        table42_set3(FootPlacement::FixedStepLength),
+        InitialConditions::Converged,
+    );
     let q = BipedalPedestrian {
         entry_time_s: 3.0,
         ..p

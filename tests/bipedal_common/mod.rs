@@ -3,6 +3,7 @@
 
 use std::collections::HashMap;
 use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};
+use stride::solver::bipedal::{BipedalPedestrian, InitialConditions};
 
 /// Path of a reference CSV beside the crate (`../shared/reference/`).
 pub fn reference(name: &str) -> String {
@@ -81,5 +82,15 @@ pub fn table42_set3(foot_placement: FootPlacement) -> BipedalParams {
         step_length_m: 0.68,
         energy: Energy::Initial,
         foot_placement,
+    }
+}
+
+/// One pedestrian whose first touch-down is at x = 0, t = 0.
+pub fn at_origin(params: BipedalParams, initial: InitialConditions) -> BipedalPedestrian {
+    BipedalPedestrian {
+        params,
+        x0_m: 0.0,
+        entry_time_s: 0.0,
+        initial,
     }
 }
