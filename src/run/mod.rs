@@ -377,39 +377,32 @@ pub fn cli_validate(path: &Path) -> Result<u8, String> {
         study.run_count()
     );
     for p in &study.plans {
-        let axes: Vec<String> = p
-            .axes
-            .iter()
-            .map(|&a| study.slots[a].path.clone())
-            .collect();
-        let random: Vec<String> = p
-            .random
-            .iter()
-            .map(|&a| study.slots[a].path.clone())
-            .collect();
-        println!(
-            "  scenario {:<24} {:>8} run(s){}{}{}",
-            p.name,
-            p.runs,
-            if axes.is_empty() {
-                String::new()
-            } else {
-                format!("  grid: {}", axes.join(", "))
-            },
-            if random.is_empty() {
-                String::new()
-            } else {
-                format!("  random: {}", random.join(", "))
-            },
-            if p.uses_cases {
-                format!(
-                    "  cases: {}",
-                    study.cases.as_ref().map_or(0, |c| c.labels.len())
-                )
-            } else {
-                String::new()
+        let names = |slots: &[usize]| -> Vec<&str> {
+            slots
+                .iter()
+                .map(|&a| study.slots[a].path.as_str())
+                .collect()
+        };
+        let mut line = format!("  scenario {:<24} {:>8} run(s)", p.name, p.runs);
+        for (what, list) in [
+            ("grid", names(&p.axes)),
+            ("random", names(&p.random)),
+            ("expr", names(&p.exprs)),
+        ] {
+            if !list.is_empty() {
+                line += &format!("  {what}: {}", list.join(", "));
             }
-        );
+        }
+        if p.uses_cases {
+            let n = study.cases.as_ref().map_or(0, |c| c.labels.len());
+            line += &format!("  cases: {n}");
+        }
+        println!("{line}");
+        for c in &study.copulas {
+            if c.slots.iter().any(|s| p.random.contains(s)) {
+                println!("    correlated: {}", names(&c.slots).join(", "));
+            }
+        }
     }
     Ok(0)
 }

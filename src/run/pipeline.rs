@@ -11,9 +11,7 @@ use crate::solver::bipedal::{self, EventKind, GaitEvent, GaitSettings};
 use crate::solver::modal::{self, Integrator, SolverSettings};
 use crate::structure::Surface;
 use crate::study::build;
-use crate::study::param::Cell;
 use crate::study::spec::{ModelSpec, ScenarioSpec};
-use crate::study::visit::Variation;
 use crate::study::{RunPlan, Study};
 
 /// The rows one run contributes to each table.
@@ -83,6 +81,8 @@ pub fn execute(study: &Study, plan: &RunPlan, series: bool) -> RunResult {
                             Value::Str(scenario.pedestrians[m.entry].cohort.value.clone()),
                         ),
                         ("enter_at".into(), Value::F64(m.enter_at_s)),
+                        ("count".into(), Value::U32(m.count)),
+                        ("phase0".into(), Value::F64(m.phase0_rad.to_degrees())),
                     ];
                     row.extend(r);
                     row
@@ -152,9 +152,10 @@ pub fn pedestrians_schema() -> Schema {
         ("entry", U32),
         ("cohort", Str),
         ("enter_at", F64),
+        ("count", U32),
+        ("phase0", F64),
         ("model", Str),
         ("status", Str),
-        ("count", U32),
         ("mass", F64),
         ("fs", F64),
         ("v", F64),
@@ -198,12 +199,7 @@ pub fn runs_schema(study: &Study) -> Schema {
         s.push(("case_label".into(), Str));
     }
     for slot in &study.slots {
-        let numeric = match &slot.variation {
-            Variation::Grid(c) | Variation::Case(c) | Variation::Choice(c, _) => {
-                c.iter().all(|c| matches!(c, Cell::Num(_)))
-            }
-            Variation::Random(_) | Variation::Fixed => true,
-        };
+        let numeric = slot.variation.is_numeric();
         s.push((slot.path.clone(), if numeric { F64 } else { Str }));
     }
     s.push(("status".into(), Str));
@@ -247,6 +243,11 @@ fn solve(
     record: bool,
 ) -> Result<Solved, String> {
     let picks = &plan.picks;
+    if let Some(path) = study.bad_expr(plan) {
+        return Err(format!(
+            "`{path}`: its expression gives no finite value in this run"
+        ));
+    }
     let (surface, uk) = build::surface(study, &scenario.structure.value, picks)?;
     let first = &study.spec.cohorts[&scenario.pedestrians[0].cohort.value];
     if matches!(first.model.value, ModelSpec::Bipedal(_)) {
@@ -294,7 +295,6 @@ fn solve(
                         .into(),
                     ),
                 ),
-                ("count".into(), Value::U32(p.count)),
                 ("mass".into(), Value::F64(p.mass_kg)),
                 ("fs".into(), Value::F64(p.pacing.rate_hz(0.0))),
                 ("v".into(), Value::F64(p.speed_mps)),

@@ -18,6 +18,7 @@ use crate::solver::bipedal::{BipedalPedestrian, InitialConditions};
 use crate::structure::{
     Mode, ModeShape, ResponsePoint, SHAPE_DX_M, ShapeExpr, SineMotion, Structure, Surface,
 };
+use rand::RngExt;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -257,6 +258,7 @@ fn known_names(segments: &[&str]) -> Option<Vec<&'static str>> {
         "law" if within("bipedal") => vec!["ruiz-2021", "ruiz-2022", "ruiz-2023", "lin-2023"],
         "foot_placement" => vec!["fixed_step_length", "fixed_attack_angle"],
         "initial_conditions" => vec!["given", "converge"],
+        "group" if within("pedestrians") => vec!["synchronised", "random_phase"],
         "class" if within("stream") => crowd::CLASSES.to_vec(),
         _ => return None,
     })
@@ -710,8 +712,9 @@ pub fn surface(
     ))
 }
 
-/// One pedestrian entry of a scenario as the runs see it: its index in the scenario's
-/// `pedestrians` list, its picks (its own draws for a stream member) and its entry time.
+/// One pedestrian (or synchronised group) of a scenario as the runs see it: its index in the
+/// scenario's `pedestrians` list, its picks (its own draws for a stream member), its entry
+/// time, and its place in its group.
 pub struct Member {
     /// Index of the entry in `scenario.pedestrians`.
     pub entry: usize,
@@ -719,6 +722,76 @@ pub struct Member {
     pub picks: Vec<Pick>,
     /// Entry time, s.
     pub enter_at_s: f64,
+    /// Pedestrians walking as one, in step (a synchronised MF/SMD group); 1 otherwise.
+    pub count: u32,
+    /// Phase of this member's gait at entry relative to its group, rad (`random_phase`).
+    pub phase0_rad: f64,
+}
+
+/// How the `count` pedestrians of a group walk together.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Grouping {
+    /// In step: one load N·F(t) (the UK NA groups, Sec. 4.1.1.2).
+    Synchronised,
+    /// Each with its own phase, uniform on [0, 2π).
+    RandomPhase,
+}
+
+/// The members of one arrival of entry `entry` (arrival `arrival` of a stream, 0 for a plain
+/// entry) at `enter_at_s`: one synchronised MF/SMD group, or one member per pedestrian (a
+/// bipedal group, or `random_phase`). A bipedal member's phase delays its entry by
+/// φ0 / (2π f_s): its gait has no load phase to set.
+fn group_members(
+    study: &Study,
+    plan: &RunPlan,
+    (entry, arrival): (usize, u64),
+    picks: Vec<Pick>,
+    enter_at_s: f64,
+) -> Result<Vec<Member>, RunError> {
+    let p = &study.spec.scenarios[plan.scenario].pedestrians[entry];
+    let c = &study.spec.cohorts[&p.cohort.value];
+    let n = p.count.get(&picks);
+    let grouping = match p.group.as_ref().map(|g| g.get(&picks)).as_deref() {
+        None | Some("synchronised") => Grouping::Synchronised,
+        Some("random_phase") => Grouping::RandomPhase,
+        Some(other) => {
+            return Err(format!(
+                "group must be `synchronised` or `random_phase`, not `{other}`"
+            ));
+        }
+    };
+    let bipedal = matches!(c.model.value, ModelSpec::Bipedal(_));
+    if grouping == Grouping::Synchronised && !bipedal {
+        return Ok(vec![Member {
+            entry,
+            picks,
+            enter_at_s,
+            count: n,
+            phase0_rad: 0.0,
+        }]);
+    }
+    let mut rng = study.group_rng(plan, entry, arrival);
+    let fs_hz = gait(c, &picks)?.step_frequency_hz;
+    Ok((0..n)
+        .map(|_| {
+            let phase0_rad = match grouping {
+                Grouping::Synchronised => 0.0,
+                Grouping::RandomPhase => rng.random::<f64>() * std::f64::consts::TAU,
+            };
+            let delay_s = if bipedal {
+                phase0_rad / (std::f64::consts::TAU * fs_hz)
+            } else {
+                0.0
+            };
+            Member {
+                entry,
+                picks: picks.clone(),
+                enter_at_s: enter_at_s + delay_s,
+                count: 1,
+                phase0_rad,
+            }
+        })
+        .collect())
 }
 
 /// The pedestrians of a scenario in a run: one per plain entry, and one per arrival of a
@@ -733,11 +806,13 @@ pub fn members(
     for (entry, p) in scenario.pedestrians.iter().enumerate() {
         let enter_at = p.enter_at.get(picks);
         let Some(stream) = &p.stream else {
-            out.push(Member {
-                entry,
-                picks: picks.clone(),
-                enter_at_s: enter_at,
-            });
+            out.extend(group_members(
+                study,
+                plan,
+                (entry, 0),
+                picks.clone(),
+                enter_at,
+            )?);
             continue;
         };
         let c = &study.spec.cohorts[&p.cohort.value];
@@ -774,11 +849,8 @@ pub fn members(
             stream.duration.get(picks),
         )?;
         for (k, t) in times.into_iter().enumerate() {
-            out.push(Member {
-                entry,
-                picks: study.member_picks(plan, &p.cohort.value, entry, k as u64),
-                enter_at_s: t,
-            });
+            let own = study.member_picks(plan, &p.cohort.value, entry, k as u64);
+            out.extend(group_members(study, plan, (entry, k as u64), own, t)?);
         }
     }
     Ok(out)
@@ -831,6 +903,7 @@ pub fn linear_pedestrian(
         }
         None => return Err("no dlf".into()),
     };
+    let harmonics = Harmonic::advanced(&harmonics, member.phase0_rad);
     let body = match &c.model.value {
         ModelSpec::MovingForce(_) => Body::Force,
         ModelSpec::Smd(s) => Body::Smd(smd_body(s, mass_kg, g.step_frequency_hz, picks)?),
@@ -838,7 +911,7 @@ pub fn linear_pedestrian(
     };
     Ok(LinearPedestrian {
         mass_kg,
-        count: p.count.get(picks),
+        count: member.count,
         enter_at_s: member.enter_at_s,
         x0_m: 0.0,
         speed_mps: g.speed_mps,

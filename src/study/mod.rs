@@ -5,6 +5,8 @@
 //! without materialising the whole run list, so a million-run study costs no memory here.
 
 pub mod build;
+pub mod correlate;
+pub mod expr;
 pub mod keypath;
 pub mod located;
 pub mod param;
@@ -49,6 +51,14 @@ pub struct Cases {
     pub columns: Vec<String>,
 }
 
+/// A case column that sets no key of the study: a per-row value for `expr` scalars.
+#[derive(Clone, Debug)]
+struct CaseVar {
+    name: String,
+    loc: Loc,
+    cells: Vec<Cell>,
+}
+
 /// The runs of one scenario.
 #[derive(Clone, Debug)]
 pub struct ScenarioPlan {
@@ -58,6 +68,8 @@ pub struct ScenarioPlan {
     pub axes: Vec<usize>,
     /// Random and choice slots drawn per sample.
     pub random: Vec<usize>,
+    /// Expression slots evaluated per run, in evaluation order.
+    pub exprs: Vec<usize>,
     /// Whether the case rows multiply this scenario.
     pub uses_cases: bool,
     /// Runs of this scenario.
@@ -109,6 +121,10 @@ pub struct Study {
     pub plans: Vec<ScenarioPlan>,
     /// Mode shapes per structure, sampled once.
     pub shapes: BTreeMap<String, Vec<crate::structure::ModeShape>>,
+    /// Compiled `expr` scalars, each after those it reads.
+    pub exprs: Vec<expr::RunExpr>,
+    /// Groups of correlated random inputs.
+    pub copulas: Vec<correlate::Copula>,
 }
 
 impl Study {
@@ -147,9 +163,13 @@ impl Study {
         }
         // Record every param's path, then turn case columns into case params.
         spec.visit("", &mut |_| {});
-        let cases = load_cases(path, &text, &mut spec)?;
+        let (cases, case_vars) = match load_cases(path, &text, &mut spec)? {
+            Some((c, v)) => (Some(c), v),
+            None => (None, Vec::new()),
+        };
 
         let mut slots = Vec::new();
+        let mut fixed = BTreeMap::new();
         let mut bound_error = None;
         spec.visit("", &mut |p| {
             if bound_error.is_none()
@@ -158,7 +178,11 @@ impl Study {
                 bound_error = Some(err(p.loc(), p.path(), msg));
             }
             let variation = p.variation();
-            if !matches!(variation, Variation::Fixed) {
+            if matches!(variation, Variation::Fixed) {
+                if let Some(c) = p.cells().pop() {
+                    fixed.insert(p.path().to_string(), c);
+                }
+            } else {
                 p.set_slot(slots.len());
                 slots.push(SlotInfo {
                     path: p.path().to_string(),
@@ -170,6 +194,29 @@ impl Study {
         if let Some(e) = bound_error {
             return Err(e);
         }
+        let first_var = slots.len();
+        slots.extend(case_vars.iter().map(|v| SlotInfo {
+            path: v.name.clone(),
+            loc: v.loc,
+            variation: Variation::Case(v.cells.clone()),
+        }));
+        let exprs = expr::compile(&slots, &expr::Names::new(&slots, fixed)).map_err(|e| {
+            let s = &slots[e.slot];
+            let help = e.message.contains("names no value");
+            let e = err(s.loc, &s.path, e.message);
+            if help {
+                e.help("name values by key (`step_frequency`, a case column) or by full path in braces (`{cohorts.c.mass}`)")
+            } else {
+                e
+            }
+        })?;
+        for (k, v) in case_vars.iter().enumerate() {
+            if !exprs.iter().any(|e| e.deps().any(|d| d == first_var + k)) {
+                return Err(err(v.loc, &v.name, format!("case column `{}` names no parameter of the study, and no `expr` uses it", v.name))
+                    .help("write the dotted path of a value that is set in the study, e.g. cohorts.ts1.speed (the key must be present, even as a placeholder)"));
+            }
+        }
+        let copulas = correlations(&spec, &slots).map_err(|(loc, key, msg)| err(loc, &key, msg))?;
         let samples = spec.monte_carlo.samples.value;
         if samples == 0 {
             return Err(err(
@@ -198,7 +245,7 @@ impl Study {
                     .iter()
                     .any(|pre| slots[*i].path.starts_with(pre.as_str()))
             };
-            let ids: Vec<usize> = (0..slots.len()).filter(relevant).collect();
+            let ids = with_expr_inputs((0..slots.len()).filter(relevant).collect(), &exprs);
             let axes: Vec<usize> = ids
                 .iter()
                 .copied()
@@ -217,6 +264,7 @@ impl Study {
             let uses_cases = ids
                 .iter()
                 .any(|&i| matches!(slots[i].variation, Variation::Case(_)));
+            let in_order = exprs.iter().map(|e| e.slot).filter(|e| ids.contains(e));
             let grid: u64 = axes
                 .iter()
                 .map(|&i| grid_len(&slots[i].variation) as u64)
@@ -231,6 +279,7 @@ impl Study {
                 name,
                 axes,
                 random,
+                exprs: in_order.collect(),
                 uses_cases,
                 runs,
                 first_run,
@@ -247,6 +296,8 @@ impl Study {
             cases,
             plans,
             shapes,
+            exprs,
+            copulas,
         };
         build::validate(&study)?;
         Ok(study)
@@ -316,9 +367,8 @@ impl Study {
         key.update([3u8]);
         key.update(sample.to_le_bytes());
         let id = u64::from_le_bytes(key.finalize()[..8].try_into().expect("8 bytes"));
-        for &r in &plan.random {
-            picks[r] = self.draw(r, stream_key(id, &self.slots[r].path));
-        }
+        self.draw_into(&plan.random, |path| stream_key(id, path), &mut picks);
+        self.eval_exprs(plan, &mut picks);
         RunPlan {
             index,
             id,
@@ -329,10 +379,72 @@ impl Study {
         }
     }
 
-    /// One draw of random slot `slot` from the ChaCha stream `stream`.
-    fn draw(&self, slot: usize, stream: u64) -> Pick {
+    /// Draw the random slots `random` into `picks`, each from the ChaCha stream
+    /// `stream(path)`; correlated slots mix their groups' normal scores (Gaussian copula).
+    fn draw_into(&self, random: &[usize], stream: impl Fn(&str) -> u64, picks: &mut [Pick]) {
+        let correlated = |r: &usize| self.copulas.iter().any(|c| c.slots.contains(r));
+        for &r in random.iter().filter(|r| !correlated(r)) {
+            picks[r] = self.draw(r, stream(&self.slots[r].path));
+        }
+        for c in &self.copulas {
+            if !c.slots.iter().any(|s| random.contains(s)) {
+                continue;
+            }
+            let eps: Vec<f64> = c
+                .slots
+                .iter()
+                .map(|&s| {
+                    self.rng(stream(&self.slots[s].path))
+                        .sample(rand_distr::StandardNormal)
+                })
+                .collect();
+            for (&s, z) in c.slots.iter().zip(c.correlate(&eps)) {
+                if let (true, Variation::Random(d)) =
+                    (random.contains(&s), &self.slots[s].variation)
+                {
+                    picks[s] = Pick::Num(d.from_standard_normal(z));
+                }
+            }
+        }
+    }
+
+    /// Evaluate the scenario's expression slots into `picks`, in order.
+    fn eval_exprs(&self, plan: &ScenarioPlan, picks: &mut [Pick]) {
+        for e in self.exprs.iter().filter(|e| plan.exprs.contains(&e.slot)) {
+            let v = e.eval(|i| match (&self.slots[i].variation, picks[i]) {
+                (_, Pick::Num(x)) => x,
+                (
+                    Variation::Grid(c) | Variation::Case(c) | Variation::Choice(c, _),
+                    Pick::Index(k),
+                ) => match c[k] {
+                    Cell::Num(x) => x,
+                    Cell::Str(_) => f64::NAN,
+                },
+                _ => f64::NAN,
+            });
+            picks[e.slot] = Pick::Num(v);
+        }
+    }
+
+    /// An expression of this run that gave no finite value, with its path (the run fails).
+    pub fn bad_expr(&self, run: &RunPlan) -> Option<&str> {
+        self.plans[run.scenario]
+            .exprs
+            .iter()
+            .find(|&&s| matches!(run.picks[s], Pick::Num(x) if !x.is_finite()))
+            .map(|&s| self.slots[s].path.as_str())
+    }
+
+    /// The study's generator on stream `stream`.
+    fn rng(&self, stream: u64) -> ChaCha8Rng {
         let mut rng = ChaCha8Rng::seed_from_u64(self.spec.seed);
         rng.set_stream(stream);
+        rng
+    }
+
+    /// One draw of random slot `slot` from the ChaCha stream `stream`.
+    fn draw(&self, slot: usize, stream: u64) -> Pick {
+        let mut rng = self.rng(stream);
         match &self.slots[slot].variation {
             Variation::Random(d) => Pick::Num(d.sample(&mut rng)),
             Variation::Choice(values, weights) => {
@@ -354,21 +466,28 @@ impl Study {
         member: u64,
     ) -> Vec<Pick> {
         let prefix = format!("cohorts.{cohort}.");
+        let plan = &self.plans[run.scenario];
+        let own: Vec<usize> = plan
+            .random
+            .iter()
+            .copied()
+            .filter(|&r| self.slots[r].path.starts_with(&prefix))
+            .collect();
         let mut picks = run.picks.clone();
-        for &r in &self.plans[run.scenario].random {
-            if self.slots[r].path.starts_with(&prefix) {
-                let key = format!("{}#{entry}#{member}", self.slots[r].path);
-                picks[r] = self.draw(r, stream_key(run.id, &key));
-            }
-        }
+        let key = |path: &str| stream_key(run.id, &format!("{path}#{entry}#{member}"));
+        self.draw_into(&own, key, &mut picks);
+        self.eval_exprs(plan, &mut picks);
         picks
     }
 
     /// A ChaCha generator for the arrival process of pedestrian entry `entry` of a run.
     pub fn arrival_rng(&self, run: &RunPlan, entry: usize) -> ChaCha8Rng {
-        let mut rng = ChaCha8Rng::seed_from_u64(self.spec.seed);
-        rng.set_stream(stream_key(run.id, &format!("arrivals#{entry}")));
-        rng
+        self.rng(stream_key(run.id, &format!("arrivals#{entry}")))
+    }
+
+    /// A ChaCha generator for the member phases of a group (entry `entry`, arrival `arrival`).
+    pub fn group_rng(&self, run: &RunPlan, entry: usize, arrival: u64) -> ChaCha8Rng {
+        self.rng(stream_key(run.id, &format!("group#{entry}#{arrival}")))
     }
 
     /// The input cells of a run for the varying parameters that apply to its scenario.
@@ -378,6 +497,7 @@ impl Study {
         for (i, s) in self.slots.iter().enumerate() {
             let applies = plan.axes.contains(&i)
                 || plan.random.contains(&i)
+                || plan.exprs.contains(&i)
                 || (plan.uses_cases && matches!(s.variation, Variation::Case(_)));
             if !applies {
                 continue;
@@ -394,6 +514,68 @@ impl Study {
         }
         out
     }
+}
+
+/// `ids` with every slot an expression among them reads, directly or through other
+/// expressions (a scenario varies what its expressions read), ascending.
+fn with_expr_inputs(mut ids: Vec<usize>, exprs: &[expr::RunExpr]) -> Vec<usize> {
+    for e in exprs.iter().rev() {
+        if ids.contains(&e.slot) {
+            ids.extend(e.deps());
+        }
+    }
+    ids.sort_unstable();
+    ids.dedup();
+    ids
+}
+
+/// The `correlations:` of the study as copulas over random slots; an error names the entry.
+fn correlations(
+    spec: &StudySpec,
+    slots: &[SlotInfo],
+) -> Result<Vec<correlate::Copula>, (Loc, String, String)> {
+    let mut pairs = Vec::new();
+    for (i, c) in spec.correlations.iter().enumerate() {
+        let key = format!("correlations.{i}");
+        let between = &c.between.value;
+        if between.len() != 2 {
+            let msg = "`between` names exactly two inputs".to_string();
+            return Err((spec::loc_of(&c.between), format!("{key}.between"), msg));
+        }
+        let mut pair = [0usize; 2];
+        for (k, p) in between.iter().enumerate() {
+            let here = (spec::loc_of(p), format!("{key}.between.{k}"));
+            let slot = slots.iter().position(|s| s.path == p.value).ok_or_else(|| {
+                let msg = format!(
+                    "`{}` is not a random input of the study: give it a distribution, e.g. {{ normal: {{ mean, sd }} }}",
+                    p.value
+                );
+                (here.0, here.1.clone(), msg)
+            })?;
+            if !matches!(slots[slot].variation, Variation::Random(_)) {
+                let msg = format!(
+                    "`{}` needs a distribution (uniform, normal, lognormal, truncated_normal) to be correlated",
+                    p.value
+                );
+                return Err((here.0, here.1, msg));
+            }
+            pair[k] = slot;
+        }
+        let rho = c.rho.value;
+        if pair[0] == pair[1] || !(rho > -1.0 && rho < 1.0) {
+            let msg = format!("need two different inputs and -1 < rho < 1 (got rho = {rho})");
+            return Err((spec::loc_of(&c.rho), format!("{key}.rho"), msg));
+        }
+        pairs.push((pair[0].min(pair[1]), pair[0].max(pair[1]), rho));
+    }
+    correlate::copulas(&pairs).map_err(|e| {
+        let c = &spec.correlations[e.entry];
+        (
+            spec::loc_of(&c.between),
+            format!("correlations.{}", e.entry),
+            e.message,
+        )
+    })
 }
 
 fn grid_len(v: &Variation) -> usize {
@@ -447,7 +629,12 @@ fn parse_error(path: &Path, text: &str, e: &serde_saphyr::Error) -> StudyError {
     err
 }
 
-fn load_cases(path: &Path, text: &str, spec: &mut StudySpec) -> Result<Option<Cases>, StudyError> {
+/// The case rows, and the columns that set no key (values for expressions).
+fn load_cases(
+    path: &Path,
+    text: &str,
+    spec: &mut StudySpec,
+) -> Result<Option<(Cases, Vec<CaseVar>)>, StudyError> {
     let Some(cases) = &spec.cases else {
         return Ok(None);
     };
@@ -539,6 +726,7 @@ fn load_cases(path: &Path, text: &str, spec: &mut StudySpec) -> Result<Option<Ca
             .with_source(text));
         }
     }
+    let mut vars = Vec::new();
     for (j, (col, loc)) in columns.iter().enumerate() {
         let cells: Vec<CellSpec> = rows.iter().map(|(v, _)| v[j].clone()).collect();
         let mut found = false;
@@ -554,14 +742,29 @@ fn load_cases(path: &Path, text: &str, spec: &mut StudySpec) -> Result<Option<Ca
         if let Some(e) = failure {
             return Err(StudyError::new(path, *loc, col.as_str(), e).with_source(text));
         }
-        if !found {
+        let plain = col.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+            && col.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_');
+        if !found && plain {
+            vars.push(CaseVar {
+                name: col.clone(),
+                loc: *loc,
+                cells: cells
+                    .iter()
+                    .map(|c| match c {
+                        CellSpec::Num(x) => Cell::Num(*x),
+                        CellSpec::Str(s) => Cell::Str(s.clone()),
+                    })
+                    .collect(),
+            });
+        } else if !found {
             return Err(StudyError::new(path, *loc, col.as_str(), format!("case column `{col}` names no parameter of the study"))
                 .help("write the dotted path of a value that is set in the study, e.g. cohorts.ts1.speed (the key must be present, even as a placeholder)")
                 .with_source(text));
         }
     }
-    Ok(Some(Cases {
+    let cases = Cases {
         labels,
         columns: columns.into_iter().map(|c| c.0).collect(),
-    }))
+    };
+    Ok(Some((cases, vars)))
 }

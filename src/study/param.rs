@@ -10,6 +10,7 @@ use rand::Rng;
 use rand_distr::{Distribution, LogNormal, Normal, Uniform};
 use serde::de::{self, DeserializeOwned, IntoDeserializer, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer};
+use statrs::distribution::ContinuousCDF;
 use std::fmt;
 use std::marker::PhantomData;
 
@@ -119,6 +120,27 @@ impl Dist {
     }
 }
 
+impl Dist {
+    /// The value at standard-normal quantile `z`: x = F⁻¹(Φ(z)) (a Gaussian copula, for
+    /// correlated inputs). Normal and log-normal map z directly, so their tails stay exact.
+    pub fn from_standard_normal(&self, z: f64) -> f64 {
+        let unit = statrs::distribution::Normal::standard();
+        match *self {
+            Dist::Uniform { low, high } => low + (high - low) * unit.cdf(z),
+            Dist::Normal { mean, sd } => mean + sd * z,
+            Dist::LogNormal { mean, sd } => {
+                let s2 = (1.0 + (sd / mean).powi(2)).ln();
+                (mean.ln() - s2 / 2.0 + s2.sqrt() * z).exp()
+            }
+            Dist::TruncatedNormal { mean, sd, min, max } => {
+                let (lo, hi) = (unit.cdf((min - mean) / sd), unit.cdf((max - mean) / sd));
+                let u = lo + (hi - lo) * unit.cdf(z);
+                (mean + sd * unit.inverse_cdf(u)).clamp(min, max)
+            }
+        }
+    }
+}
+
 /// How a [`Param`] varies.
 #[derive(Clone, Debug)]
 pub enum Kind<T> {
@@ -135,6 +157,9 @@ pub enum Kind<T> {
     },
     /// Set row by row by `cases:` (one value per case row).
     Case(Vec<T>),
+    /// An expression of other values of the same run (`{ expr: "0.8 * v_exp" }`), evaluated
+    /// per run after the grid, case and random values are known.
+    Expr(String),
 }
 
 /// A study scalar with the place it was written.
@@ -174,7 +199,7 @@ impl<T: ParamValue> Param<T> {
         match &self.kind {
             Kind::Fixed(v) => vec![v],
             Kind::Grid(v) | Kind::Case(v) | Kind::Choice { values: v, .. } => v.iter().collect(),
-            Kind::Random(_) => vec![],
+            Kind::Random(_) | Kind::Expr(_) => vec![],
         }
     }
 }
@@ -198,8 +223,8 @@ impl<T: ParamValue> Param<T> {
                 Kind::Grid(v) | Kind::Case(v) | Kind::Choice { values: v, .. },
                 Some(Pick::Index(i)),
             ) => v[i].clone(),
-            (Kind::Random(_), Some(Pick::Num(x))) => {
-                T::from_f64(x).expect("random params are numeric")
+            (Kind::Random(_) | Kind::Expr(_), Some(Pick::Num(x))) => {
+                T::from_f64(x).expect("random and expression params are real-valued")
             }
             (kind, pick) => unreachable!("param {} ({kind:?}) has no pick ({pick:?})", self.path),
         }
@@ -215,6 +240,7 @@ impl<T: ParamValue + schemars::JsonSchema> schemars::JsonSchema for Param<T> {
         let list = g.subschema_for::<Vec<T>>();
         let one = |key: &str, schema: serde_json::Value| serde_json::json!({ "type": "object", "properties": { key: schema }, "required": [key], "additionalProperties": false });
         let mean_sd = serde_json::json!({ "type": "object", "properties": { "mean": { "type": "number" }, "sd": { "type": "number" } }, "required": ["mean", "sd"], "additionalProperties": false });
+        let mu_sigma = serde_json::json!({ "type": "object", "properties": { "mu": { "type": "number" }, "sigma": { "type": "number" } }, "required": ["mu", "sigma"], "additionalProperties": false });
         let truncated = serde_json::json!({ "type": "object", "properties": { "mean": { "type": "number" }, "sd": { "type": "number" }, "min": { "type": "number" }, "max": { "type": "number" } }, "required": ["mean", "sd", "min", "max"], "additionalProperties": false });
         let pair = serde_json::json!({ "type": "array", "items": { "type": "number" }, "minItems": 2, "maxItems": 2 });
         let triple = serde_json::json!({ "type": "array", "items": { "type": "number" }, "minItems": 3, "maxItems": 3 });
@@ -229,12 +255,18 @@ impl<T: ParamValue + schemars::JsonSchema> schemars::JsonSchema for Param<T> {
                 one("linspace", triple),
                 one("uniform", pair),
                 one("normal", mean_sd.clone()),
-                one("lognormal", mean_sd),
+                one(
+                    "lognormal",
+                    serde_json::json!({ "anyOf": [mean_sd, mu_sigma] }),
+                ),
                 one("truncated_normal", truncated),
             ]);
         }
+        if T::from_f64(0.5).is_some() {
+            forms.push(one("expr", serde_json::json!({ "type": "string" })));
+        }
         schemars::json_schema!({
-            "description": "A value, a grid axis ({ grid: [...] }, { linspace: [start, stop, count] }) or a random draw per Monte Carlo sample ({ uniform: [low, high] }, { normal: { mean, sd } }, { lognormal: { mean, sd } }, { truncated_normal: { mean, sd, min, max } }, { choice: [...] })",
+            "description": "A value, a grid axis ({ grid: [...] }, { linspace: [start, stop, count] }) or a random draw per Monte Carlo sample ({ uniform: [low, high] }, { normal: { mean, sd } }, { lognormal: { mean, sd } or { mu, sigma } }, { truncated_normal: { mean, sd, min, max } }, { choice: [...] }), or an expression of other values of the run ({ expr: \"0.8 * v_exp\" })",
             "anyOf": forms
         })
     }
@@ -277,6 +309,16 @@ struct MeanSd {
     sd: f64,
 }
 
+/// `lognormal`: the mean and sd of the variable, or μ and σ of its logarithm.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LogNormalSpec {
+    mean: Option<f64>,
+    sd: Option<f64>,
+    mu: Option<f64>,
+    sigma: Option<f64>,
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Truncated {
@@ -301,6 +343,7 @@ const FORMS: &[&str] = &[
     "lognormal",
     "truncated_normal",
     "choice",
+    "expr",
 ];
 
 impl<'de, T: ParamValue> Visitor<'de> for KindVisitor<T> {
@@ -308,7 +351,7 @@ impl<'de, T: ParamValue> Visitor<'de> for KindVisitor<T> {
 
     fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(
-            "a value, or a map with one of: grid, linspace, uniform, normal, lognormal, truncated_normal, choice",
+            "a value, or a map with one of: grid, linspace, uniform, normal, lognormal, truncated_normal, choice, expr",
         )
     }
 
@@ -324,7 +367,7 @@ impl<'de, T: ParamValue> Visitor<'de> for KindVisitor<T> {
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
         let Some(key) = map.next_key::<String>()? else {
             return Err(de::Error::custom(
-                "empty map: expected a value or one of grid, linspace, uniform, normal, lognormal, truncated_normal, choice",
+                "empty map: expected a value or one of grid, linspace, uniform, normal, lognormal, truncated_normal, choice, expr",
             ));
         };
         let numeric = |what: &str| -> Result<(), A::Error> {
@@ -379,8 +422,37 @@ impl<'de, T: ParamValue> Visitor<'de> for KindVisitor<T> {
             }
             "lognormal" => {
                 numeric("lognormal")?;
-                let MeanSd { mean, sd } = map.next_value()?;
-                Kind::Random(Dist::LogNormal { mean, sd })
+                let LogNormalSpec {
+                    mean,
+                    sd,
+                    mu,
+                    sigma,
+                } = map.next_value()?;
+                Kind::Random(match (mean, sd, mu, sigma) {
+                    (Some(mean), Some(sd), None, None) => Dist::LogNormal { mean, sd },
+                    (None, None, Some(mu), Some(sigma)) => {
+                        let mean = (mu + sigma * sigma / 2.0).exp();
+                        let sd = mean * (sigma * sigma).exp_m1().sqrt();
+                        Dist::LogNormal { mean, sd }
+                    }
+                    _ => {
+                        return Err(de::Error::custom(
+                            "lognormal takes { mean, sd } of the variable or { mu, sigma } of its logarithm",
+                        ));
+                    }
+                })
+            }
+            "expr" => {
+                if T::from_f64(0.5).is_none() {
+                    return Err(de::Error::custom(
+                        "`expr` needs a real-valued key (not a name or a count)",
+                    ));
+                }
+                let text: String = map.next_value()?;
+                if text.trim().is_empty() {
+                    return Err(de::Error::custom("`expr` needs an expression"));
+                }
+                Kind::Expr(text)
             }
             "truncated_normal" => {
                 numeric("truncated_normal")?;

@@ -48,6 +48,9 @@ pub struct StudySpec {
     /// Published tables as rows of values that change together.
     #[serde(default)]
     pub cases: Option<CasesSpec>,
+    /// Correlated random inputs (Gaussian copula of their normal scores).
+    #[serde(default)]
+    pub correlations: Vec<CorrelationSpec>,
     /// Published values checked by `stride check`.
     #[serde(default)]
     pub expect: Vec<ExpectSpec>,
@@ -486,9 +489,13 @@ pub struct PedestrianSpec {
     /// Cohort name.
     #[schemars(with = "String")]
     pub cohort: Name,
-    /// N identical pedestrians walking in step at one point.
+    /// N identical pedestrians walking together at one point.
     #[serde(default = "one_count")]
     pub count: Param<u32>,
+    /// How the `count` walk: `synchronised` (default, in step) or `random_phase` (each
+    /// with its own gait phase, uniform on 0–360°).
+    #[serde(default)]
+    pub group: Option<Param<String>>,
     /// Entry time, s (of the first arrival, for a stream).
     #[serde(default = "zero")]
     pub enter_at: Param<f64>,
@@ -544,11 +551,25 @@ impl Default for MonteCarloSpec {
     }
 }
 
+/// A correlation between two random inputs, e.g. step frequency and speed:
+/// `{ between: [cohorts.crowd.step_frequency, cohorts.crowd.speed], rho: 0.6 }`.
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CorrelationSpec {
+    /// Dotted paths of two inputs with a random distribution.
+    #[schemars(with = "[String; 2]")]
+    pub between: Spanned<Vec<Spanned<String>>>,
+    /// Correlation coefficient of their normal scores, in (−1, 1).
+    #[schemars(with = "f64")]
+    pub rho: Spanned<f64>,
+}
+
 /// Case rows.
 #[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CasesSpec {
-    /// Dotted paths of the parameters set by each row.
+    /// Dotted paths of the parameters set by each row; a plain name (`v_exp`) is a value for
+    /// `expr` scalars only.
     #[serde(default)]
     #[schemars(with = "Vec<String>")]
     pub columns: Vec<Spanned<String>>,

@@ -22,6 +22,20 @@ pub enum Variation {
     Choice(Vec<Cell>, Option<Vec<f64>>),
     /// Set by case rows.
     Case(Vec<Cell>),
+    /// An expression of other values of the run (its text).
+    Expr(String),
+}
+
+impl Variation {
+    /// Whether every value is a number (an F64 output column, usable in expressions).
+    pub fn is_numeric(&self) -> bool {
+        match self {
+            Variation::Grid(c) | Variation::Case(c) | Variation::Choice(c, _) => {
+                c.iter().all(|c| matches!(c, Cell::Num(_)))
+            }
+            Variation::Random(_) | Variation::Expr(_) | Variation::Fixed => true,
+        }
+    }
 }
 
 /// A type-erased view of a [`Param`].
@@ -55,6 +69,7 @@ impl<T: ParamValue> Slot for Param<T> {
             Kind::Random(d) => Variation::Random(d.clone()),
             Kind::Choice { values, weights } => Variation::Choice(cells(values), weights.clone()),
             Kind::Case(v) => Variation::Case(cells(v)),
+            Kind::Expr(e) => Variation::Expr(e.clone()),
         }
     }
     fn cells(&self) -> Vec<Cell> {
@@ -171,7 +186,7 @@ visit_fields!(CohortSpec; mass, height, step_frequency, speed, step_length, mode
 visit_fields!(SmdSpec; parameters, mass, stiffness, damping, damping_ratio, natural_frequency);
 visit_fields!(BipedalSpec; dof, rest_length, leg_stiffness, damping_ratio, attack_angle,
     vertical_velocity, forward_velocity, energy, foot_placement, initial_conditions, law);
-visit_fields!(PedestrianSpec; count, enter_at, stream);
+visit_fields!(PedestrianSpec; count, group, enter_at, stream);
 visit_fields!(StreamSpec; density, class, flow, width, duration);
 
 impl Visit for SurfaceSpec {
