@@ -253,3 +253,42 @@ fn missing_file() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no/such/study.yaml"));
 }
+
+#[test]
+fn unknown_name_in_value_expression() {
+    assert_error(
+        "value-expr.yaml",
+        "    speed: 1.5",
+        "    speed: { expr: \"0.8 * v_exp\" }",
+        14,
+        "cohorts.walker.speed",
+        "`v_exp` names no value of the study",
+    );
+}
+
+#[test]
+fn expressions_in_a_cycle() {
+    let text = BASE
+        .replacen("    mass: 75", "    mass: { expr: \"50 * speed\" }", 1)
+        .replacen("    speed: 1.5", "    speed: { expr: \"mass / 50\" }", 1);
+    let o = validate(&text, "cycle.yaml");
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(o.stderr.contains("cycle.yaml:12:"), "{}", o.stderr);
+    assert!(o.stderr.contains("cycle"), "{}", o.stderr);
+}
+
+#[test]
+fn correlation_of_a_fixed_value() {
+    let text = format!(
+        "{BASE}correlations:\n  - {{ between: [cohorts.walker.mass, cohorts.walker.speed], rho: 0.5 }}\n"
+    );
+    let o = validate(&text, "corr.yaml");
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(o.stderr.contains("corr.yaml:22:"), "{}", o.stderr);
+    assert!(
+        o.stderr.contains("key: correlations.0.between.0"),
+        "{}",
+        o.stderr
+    );
+    assert!(o.stderr.contains("give it a distribution"), "{}", o.stderr);
+}

@@ -81,8 +81,9 @@ impl Names {
         Names { by_path }
     }
 
-    /// Resolve `name` written in the expression at `at` (dotted path).
-    fn resolve(&self, at: &str, name: &str) -> Result<(String, Source), String> {
+    /// Resolve `name` written in the expression at `at` (dotted path); an error says what is
+    /// wrong and whether the name was not found at all.
+    fn resolve(&self, at: &str, name: &str) -> Result<(String, Source), (String, bool)> {
         let candidates: Vec<String> = if let Some(full) = name.strip_prefix('{') {
             vec![full.trim_end_matches('}').to_string()]
         } else {
@@ -101,13 +102,14 @@ impl Names {
         for c in &candidates {
             match self.by_path.get(c) {
                 Some(Some(src)) => return Ok((c.clone(), *src)),
-                Some(None) => return Err(format!("`{c}` is a name, not a number")),
+                Some(None) => return Err((format!("`{c}` is a name, not a number"), false)),
                 None => {}
             }
         }
-        Err(format!(
-            "`{name}` names no value of the study (looked for {})",
-            candidates.join(", ")
+        let looked = candidates.join(", ");
+        Err((
+            format!("`{name}` names no value of the study (looked for {looked})"),
+            true,
         ))
     }
 }
@@ -119,6 +121,8 @@ pub struct ExprError {
     pub slot: usize,
     /// What is wrong.
     pub message: String,
+    /// Whether a name was not found (the error then says how names are written).
+    pub unknown_name: bool,
 }
 
 /// Compile the expressions among `slots`, in an order where each comes after the
@@ -129,7 +133,11 @@ pub fn compile(slots: &[SlotInfo], names: &Names) -> Result<Vec<RunExpr>, ExprEr
         let Variation::Expr(text) = &s.variation else {
             continue;
         };
-        let fail = |message: String| ExprError { slot, message };
+        let fail = |message: String| ExprError {
+            slot,
+            message,
+            unknown_name: false,
+        };
         let flat = exmex::parse::<f64>(text)
             .map_err(|e| fail(format!("cannot parse expression `{text}`: {e}")))?;
         let mut inputs = Vec::new();
@@ -137,7 +145,13 @@ pub fn compile(slots: &[SlotInfo], names: &Names) -> Result<Vec<RunExpr>, ExprEr
             let src = match var.as_str() {
                 "pi" => Source::Fixed(std::f64::consts::PI),
                 v => {
-                    let (path, src) = names.resolve(&s.path, v).map_err(&fail)?;
+                    let (path, src) =
+                        names
+                            .resolve(&s.path, v)
+                            .map_err(|(message, unknown_name)| ExprError {
+                                unknown_name,
+                                ..fail(message)
+                            })?;
                     if path == s.path {
                         return Err(fail(format!("the expression uses its own value `{v}`")));
                     }
@@ -174,6 +188,7 @@ fn order(mut pending: Vec<RunExpr>, slots: &[SlotInfo]) -> Result<Vec<RunExpr>, 
                         "expressions depend on each other in a cycle: {}",
                         cycle.join(", ")
                     ),
+                    unknown_name: false,
                 });
             }
         }

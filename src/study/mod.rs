@@ -202,7 +202,7 @@ impl Study {
         }));
         let exprs = expr::compile(&slots, &expr::Names::new(&slots, fixed)).map_err(|e| {
             let s = &slots[e.slot];
-            let help = e.message.contains("names no value");
+            let help = e.unknown_name;
             let e = err(s.loc, &s.path, e.message);
             if help {
                 e.help("name values by key (`step_frequency`, a case column) or by full path in braces (`{cohorts.c.mass}`)")
