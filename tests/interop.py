@@ -83,7 +83,28 @@ def mc(d):
         )
 
 
+def mc_pedestrians(d):
+    """Pedestrian metrics are summarised as `pedestrians.<column>`, pooled over the group."""
+    runs = pl.read_parquet(f"{d}/runs/")
+    peds = pl.read_parquet(f"{d}/pedestrians/")
+    summary = pl.read_parquet(f"{d}/summary.parquet")
+    keys = ["scenario", "structures.bridge.modes.0.damping", "scenarios.walk.pedestrians.0.count"]
+    for column in ["fs", "body_a_max"]:
+        ours = summary.filter(pl.col("metric") == f"pedestrians.{column}").sort(keys)
+        theirs = duckdb.sql(
+            f"""select r."{keys[0]}", r."{keys[1]}", r."{keys[2]}", count(p.{column}) n,
+                   avg(p.{column}) mean, stddev_samp(p.{column}) std, quantile_cont(p.{column}, 0.95) p95
+                from runs r join peds p using (run_id) group by all order by all"""
+        ).pl()
+        ok = ours.height == theirs.height == 4
+        for a, b in zip(ours.iter_rows(named=True), theirs.iter_rows(named=True)):
+            for x, y in [("count", "n"), ("mean", "mean"), ("std", "std"), ("p95", "p95")]:
+                ok &= close(float(a[x]), float(b[y]))
+        check(f"pedestrians.{column}: summary = DuckDB statistics of the pedestrians table", ok)
+
+
 shipped(sys.argv[1])
 mc(sys.argv[2])
+mc_pedestrians(sys.argv[2])
 print(f"{failures} failed")
 sys.exit(1 if failures else 0)

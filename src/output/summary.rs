@@ -1,5 +1,7 @@
 //! `summary.parquet`: per scenario × grid point × case, the distribution of every numeric
-//! metric over its Monte Carlo samples, in long form (one row per group and metric).
+//! metric over its Monte Carlo samples, in long form (one row per group and metric). Gait
+//! and body metrics of the pedestrians table are pooled over the group's pedestrians and
+//! named `pedestrians.<column>`.
 //! Runs arrive in run order, where a group's samples are consecutive; the reduction is
 //! sequential, so the summary is bit-identical at any thread count or shard count.
 
@@ -24,10 +26,30 @@ pub fn quantile(sorted: &[f64], q: f64) -> f64 {
     sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
 }
 
-/// Streaming summary: push run rows in run order with their group key, then `finish`.
+/// Pedestrians-table columns summarised as `pedestrians.<column>` (td_phase is circular and
+/// is left out: its mean would mislead).
+pub const PEDESTRIAN_METRICS: [&str; 11] = [
+    "fs",
+    "v",
+    "step_length",
+    "dlf1",
+    "dlf2",
+    "dlf3",
+    "dlf4",
+    "grf_max",
+    "ds_duration",
+    "body_a_max",
+    "steps",
+];
+
+/// Streaming summary: push run rows in run order with their group key (and each run's
+/// pedestrian rows after it), then `finish`.
 #[derive(Debug)]
 pub struct SummaryBuilder {
+    /// Output metric names: run columns, then `pedestrians.<column>`.
     metrics: Vec<String>,
+    /// Number of run-table metrics at the start of `metrics`.
+    run_metrics: usize,
     key: Option<Row>,
     values: Vec<Vec<f64>>,
     uk_limits: Vec<Option<f64>>,
@@ -37,11 +59,15 @@ pub struct SummaryBuilder {
 }
 
 impl SummaryBuilder {
-    /// Summarise the columns `metrics` (numeric, e.g. `a_max_midspan`).
-    pub fn new(metrics: Vec<String>) -> Self {
+    /// Summarise the run columns `metrics` (numeric, e.g. `a_max_midspan`) and the
+    /// [`PEDESTRIAN_METRICS`].
+    pub fn new(mut metrics: Vec<String>) -> Self {
+        let run_metrics = metrics.len();
+        metrics.extend(PEDESTRIAN_METRICS.map(|m| format!("pedestrians.{m}")));
         let n = metrics.len();
         SummaryBuilder {
             metrics,
+            run_metrics,
             key: None,
             values: vec![Vec::new(); n],
             uk_limits: Vec::new(),
@@ -62,13 +88,28 @@ impl SummaryBuilder {
         if !matches!(get("status"), Some(Value::Str(s)) if s == "ok") {
             self.failed += 1;
         }
-        for (m, vals) in self.metrics.iter().zip(self.values.iter_mut()) {
+        let n = self.run_metrics;
+        for (m, vals) in self.metrics[..n].iter().zip(&mut self.values[..n]) {
             if let Some(v) = get(m).and_then(Value::as_f64) {
                 vals.push(v);
             }
         }
         self.uk_limits
             .push(get("uk_na_limit").and_then(Value::as_f64));
+    }
+
+    /// Add one pedestrians-table row of the run pushed last.
+    pub fn push_pedestrian(&mut self, row: &Row) {
+        let n = self.run_metrics;
+        for (m, vals) in PEDESTRIAN_METRICS.iter().zip(&mut self.values[n..]) {
+            let v = row
+                .iter()
+                .find(|(c, _)| c == m)
+                .and_then(|(_, v)| v.as_f64());
+            if let Some(v) = v {
+                vals.push(v);
+            }
+        }
     }
 
     fn flush(&mut self) {
@@ -157,8 +198,17 @@ mod tests {
             b.push(key(1.0), &row(a));
         }
         b.push(key(2.0), &row(3.0));
+        for dlf1 in [0.2, 0.4] {
+            b.push_pedestrian(&vec![("dlf1".to_string(), Value::F64(dlf1))]);
+        }
         let t = b.finish();
-        assert_eq!(t.len(), 2);
+        assert_eq!(t.len(), 3);
+        let metric = t.column("metric").unwrap();
+        assert_eq!(metric[2], Some(Value::Str("pedestrians.dlf1".into())));
+        assert_eq!(
+            t.column("mean").unwrap()[2],
+            Some(Value::F64((0.2 + 0.4) / 2.0))
+        );
         let mean = t.column("mean").unwrap();
         assert_eq!(mean[0], Some(Value::F64((0.2 + 0.6 + 1.2) / 3.0)));
         let p = t.column("p_exceed_0_5").unwrap();

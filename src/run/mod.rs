@@ -244,6 +244,14 @@ pub fn finalize(study: &Study, dir: &Path, wall_s: f64) -> Result<(), String> {
             ));
         }
         let t = output::read_parquet(&path).map_err(io)?;
+        let peds_path = dir.join("pedestrians").join(output::part_name(first));
+        let peds = if peds_path.exists() {
+            output::read_parquet(&peds_path).map_err(io)?
+        } else {
+            output::Table::default()
+        };
+        let (run_ids, ped_ids) = (t.column("run_id"), peds.column("run_id"));
+        let mut p = 0;
         for r in 0..t.len() {
             let row = t.row(r);
             if !matches!(row.iter().find(|(n, _)| n == "status"), Some((_, output::Value::Str(s))) if s == "ok")
@@ -251,6 +259,11 @@ pub fn finalize(study: &Study, dir: &Path, wall_s: f64) -> Result<(), String> {
                 failed += 1;
             }
             summary.push(group_key(study, first + r as u64), &row);
+            let id = run_ids.map(|c| &c[r]);
+            while p < peds.len() && ped_ids.map(|c| &c[p]) == id {
+                summary.push_pedestrian(&peds.row(p));
+                p += 1;
+            }
         }
         next = first + t.len() as u64;
     }
