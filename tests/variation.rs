@@ -293,3 +293,37 @@ fn bipedal_groups_are_one_walker_per_member() {
         assert_eq!(distinct, spread, "{grouping}");
     }
 }
+
+/// An expression that gives NaN fails its run (a row with status `failed` and the path in
+/// `error`), not the batch; the failed count is the same after a `--resume` that solves
+/// nothing, and `stride run` exits 1.
+#[test]
+fn a_non_finite_expression_fails_only_its_run() {
+    let dir = std::env::temp_dir().join(format!("stride-variation-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = group_study("synchronised", "{ moving_force: {} }")
+        .replace("speed: 1.4", "speed: { expr: \"sqrt(mass - 76)\" }")
+        .replace("mass: 75", "mass: { grid: [75, 80] }");
+    let path = dir.join("nan.yaml");
+    std::fs::write(&path, text).unwrap();
+    for resume in [false, true] {
+        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_stride"));
+        cmd.args(["run", path.to_str().unwrap(), "-o", dir.to_str().unwrap()]);
+        if resume {
+            cmd.arg("--resume");
+        }
+        let out = cmd.output().unwrap();
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(out.status.code(), Some(1), "{text}");
+        assert!(text.contains("1 failed"), "resume {resume}: {text}");
+    }
+    let runs = stride::output::read_dataset(&dir.join("groups").join("runs")).unwrap();
+    let errors: Vec<_> = runs.column("error").unwrap().iter().flatten().collect();
+    assert!(
+        errors
+            .iter()
+            .any(|e| matches!(e, Value::Str(s) if s.contains("cohorts.g.speed"))),
+        "{errors:?}"
+    );
+    assert_eq!(runs.len(), 2);
+}

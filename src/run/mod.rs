@@ -134,11 +134,14 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
         .num_threads(opts.threads.unwrap_or(0))
         .build()
         .map_err(|e| e.to_string())?;
-    let chunks: Vec<(u64, u64)> = (range.start..range.end)
+    let (chunks, kept): (Vec<Span>, Vec<Span>) = (range.start..range.end)
         .step_by(chunk as usize)
         .map(|a| (a, (a + chunk).min(range.end)))
-        .filter(|(a, b)| done.get(a) != Some(&(b - a)))
-        .collect();
+        .partition(|(a, b)| done.get(a) != Some(&(b - a)));
+    let kept_parts = kept
+        .iter()
+        .map(|(a, _)| dir.join("runs").join(output::part_name(*a)));
+    let mut failed = count_failed(kept_parts).map_err(io)?;
     let todo: u64 = chunks.iter().map(|(a, b)| b - a).sum();
     tracing::info!(study = %study.spec.study.value, runs = total, shard = %opts.shard, todo, "running");
     let progress = Progress::new(todo);
@@ -161,6 +164,7 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
         let mut peds = Table::with_schema(&peds_schema);
         let mut series = Table::with_schema(&series_schema);
         for r in results {
+            failed += u64::from(!r.ok);
             runs.push(r.run);
             r.pedestrians.into_iter().for_each(|p| peds.push(p));
             r.series.into_iter().for_each(|s| series.push(s));
@@ -181,7 +185,6 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
         .sum::<std::io::Result<u64>>()
         .map_err(io)?
         == total;
-    let failed = count_failed(&dir, range.clone()).map_err(io)?;
     let wall_s = start.elapsed().as_secs_f64();
     if complete {
         finalize(study, &dir, wall_s)?;
@@ -196,12 +199,13 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
     })
 }
 
-fn count_failed(dir: &Path, range: std::ops::Range<u64>) -> std::io::Result<u64> {
+/// Runs [first, end) of one part.
+type Span = (u64, u64);
+
+/// Failed runs in the complete `runs/` parts `parts` (kept from before a resume).
+fn count_failed(parts: impl Iterator<Item = PathBuf>) -> std::io::Result<u64> {
     let mut failed = 0;
-    for (first, path) in output::part_files(&dir.join("runs"))? {
-        if !range.contains(&first) {
-            continue;
-        }
+    for path in parts {
         let t = output::read_parquet(&path)?;
         if let Some(col) = t.column("status") {
             failed += col
