@@ -186,6 +186,25 @@ impl LegVector {
     /// at ẏ_f: L̇ is the time derivative of the length (Eqs. 28, 37, 41).
     #[inline]
     pub fn force(&self, com_velocity: [f64; 2], foot_vz: f64, spring: LegSpring) -> LegForce {
+        self.force_with(com_velocity, spring, |c_uz| c_uz * foot_vz)
+    }
+
+    /// [`Self::force`] on a foot that does not move (ẏ_f = 0, rigid ground): the same value
+    /// without the foot-motion term.
+    #[inline]
+    pub fn force_still(&self, com_velocity: [f64; 2], spring: LegSpring) -> LegForce {
+        self.force_with(com_velocity, spring, |_| 0.0)
+    }
+
+    /// The force with the foot-motion part c u_z ẏ_f of the axial force given by `foot_term`
+    /// of c u_z.
+    #[inline(always)]
+    fn force_with(
+        &self,
+        com_velocity: [f64; 2],
+        spring: LegSpring,
+        foot_term: impl FnOnce(f64) -> f64,
+    ) -> LegForce {
         let length = self.length_m;
         let inv = 1.0 / length;
         let (ux, uz) = (self.rx_m * inv, self.rz_m * inv);
@@ -193,7 +212,7 @@ impl LegVector {
         // P = P0 − c u·v with P0 (spring and foot motion) independent of the CoM velocity v,
         // and f = P u. Written so that v enters last, in one multiply-add per component: the
         // velocity → force → velocity path is the critical path of the RK4 stages.
-        let p0 = c * uz * foot_vz - spring.stiffness_n_per_m * (length - spring.rest_length_m);
+        let p0 = foot_term(c * uz) - spring.stiffness_n_per_m * (length - spring.rest_length_m);
         let (cxx, cxz, czz) = (c * ux * ux, c * ux * uz, c * uz * uz);
         let [vx, vz] = com_velocity;
         LegForce {

@@ -12,6 +12,8 @@ pub(super) trait Ground {
     type Spot;
     /// Surface state shared by all feet at one instant (the platform's phase).
     type Frame: Copy;
+    /// The surface never moves (heights and velocities are all 0).
+    const STILL: bool = false;
 
     /// Number of modes (state entries 2·n: coordinates, then velocities).
     fn n_modes(&self) -> usize {
@@ -70,6 +72,7 @@ pub(super) struct Rigid;
 impl Ground for Rigid {
     type Spot = ();
     type Frame = ();
+    const STILL: bool = true;
 
     #[inline]
     fn spot(&self, _: f64) {}

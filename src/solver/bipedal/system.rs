@@ -98,12 +98,99 @@ struct Legs {
     y_trail: f64,
 }
 
+impl Legs {
+    /// Total vertical GRF, N.
+    #[inline(always)]
+    fn total_fz(&self) -> f64 {
+        self.lead.fz_n + self.trail.map_or(0.0, |f| f.fz_n)
+    }
+
+    /// Fold the legs into a step's largest leg GRF and smallest axial force (as `f64::max`
+    /// and `min` for the never-NaN running values: a NaN force is passed over).
+    #[inline(always)]
+    fn extremes(&self, max_grf_n: &mut f64, min_axial_n: &mut f64) {
+        let mut fold = |f: &LegForce| {
+            if f.fz_n > *max_grf_n {
+                *max_grf_n = f.fz_n;
+            }
+            if f.axial_n < *min_axial_n {
+                *min_axial_n = f.axial_n;
+            }
+        };
+        fold(&self.lead);
+        if let Some(f) = &self.trail {
+            fold(f);
+        }
+    }
+
+    /// Lengths of the legs, L_p for a foot in the air.
+    #[inline(always)]
+    fn lengths(&self, rest_length_m: f64) -> [f64; 2] {
+        [
+            self.lead.length_m,
+            self.trail.map_or(rest_length_m, |f| f.length_m),
+        ]
+    }
+}
+
+/// What a walker's stages integrate. BM1 holds ẋ exactly (its rate is 0), and the work W of
+/// the BM1 constraint or BM2 control is only read by the recorded series, so it is integrated
+/// only when they are asked (W stays 0 otherwise). The state entries a model holds are copied,
+/// not updated with a zero rate: the same values without the arithmetic.
+#[derive(Clone, Copy)]
+struct Model {
+    /// BM2 (ẋ is a DOF).
+    two: bool,
+    /// W is integrated.
+    work: bool,
+}
+
+impl Model {
+    /// y + h k.
+    #[inline(always)]
+    fn axpy(self, y: &PedState, h: f64, k: &PedState) -> PedState {
+        self.held(y, axpy(y, h, k))
+    }
+
+    /// y + h/6 (k1 + 2 (k2 + k3) + k4).
+    #[inline(always)]
+    fn combine(self, y: &PedState, sixth: f64, [k1, k2, k3, k4]: [&PedState; 4]) -> PedState {
+        self.held(
+            y,
+            std::array::from_fn(|j| rk4_combine(y[j], sixth, [k1[j], k2[j], k3[j], k4[j]])),
+        )
+    }
+
+    /// `next` with the entries the model holds taken from `y`.
+    #[inline(always)]
+    fn held(self, y: &PedState, mut next: PedState) -> PedState {
+        if !self.two {
+            next[2] = y[2];
+        }
+        if !self.work {
+            next[4] = y[4];
+        }
+        next
+    }
+}
+
+/// Where the run loop resumes after [`Run::quiet_steps`].
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Resume {
+    /// At the start of a sample: activation, control, k1 and record still to do.
+    Top,
+    /// With the current sample prepared: its step (or the end check) still to do.
+    Step,
+}
+
 /// One pedestrian: parameters, feet and records.
 struct Walker<S> {
     p: BipedalParams,
     c_leg: f64,
     /// 1 / m_h, 1/kg (a division on the stages' critical path otherwise).
     inv_mass: f64,
+    /// The work W is integrated (only the recorded series read it).
+    work: bool,
     rule_cos: f64,
     rule_sin: f64,
     entry_step: usize,
@@ -128,7 +215,13 @@ struct Walker<S> {
 }
 
 impl<S> Walker<S> {
-    fn new(ped: &BipedalPedestrian, start: StartState, settings: &GaitSettings, spot: S) -> Self {
+    fn new(
+        ped: &BipedalPedestrian,
+        start: StartState,
+        settings: &GaitSettings,
+        work: bool,
+        spot: S,
+    ) -> Self {
         let p = ped.params;
         let dt = settings.dt_s;
         let (rule_sin, rule_cos) = p.attack_angle_deg.to_radians().sin_cos();
@@ -139,6 +232,7 @@ impl<S> Walker<S> {
             p,
             c_leg: p.leg_damping_n_s_per_m(),
             inv_mass: 1.0 / p.mass_kg,
+            work,
             rule_cos,
             rule_sin,
             entry_step,
@@ -186,6 +280,14 @@ impl<S> Walker<S> {
     ) -> Legs {
         let com = [s[0], s[1]];
         let vel = [s[2], s[3]];
+        let force = |leg: LegVector, foot_vz, damping| {
+            let spring = self.spring(damping);
+            if Gr::STILL {
+                leg.force_still(vel, spring)
+            } else {
+                leg.force(vel, foot_vz, spring)
+            }
+        };
         let (yl, vl) = g.motion(frame, &self.lead.spot, modes);
         let mut alpha = 1.0;
         let mut trail = None;
@@ -194,13 +296,13 @@ impl<S> Walker<S> {
             let (yt, vt) = g.motion(frame, &t.contact.spot, modes);
             let leg = LegVector::new(com, [t.contact.x_m, yt]);
             alpha = t.transition.alpha(leg.length_m);
-            trail = Some(leg.force(vel, vt, self.spring((1.0 - alpha) * self.c_leg)));
+            trail = Some(force(leg, vt, (1.0 - alpha) * self.c_leg));
             y_trail = yt;
         }
-        let lead = LegVector::new(com, [self.lead.x_m, yl]).force(
-            vel,
+        let lead = force(
+            LegVector::new(com, [self.lead.x_m, yl]),
             vl,
-            self.spring(alpha * self.c_leg),
+            alpha * self.c_leg,
         );
         Legs {
             lead,
@@ -210,10 +312,25 @@ impl<S> Walker<S> {
         }
     }
 
-    /// d(x, z, ẋ, ż, W)/dt from the leg forces: BM1 holds ẋ and accumulates the constraint's
-    /// work, BM2 adds the control force (Eqs. 22, 32, 39, 42).
+    /// d(x, z, ẋ, ż, W)/dt from the leg forces with the walker's model and control force.
     #[inline(always)]
     fn rate(&self, s: &PedState, legs: &Legs) -> PedState {
+        self.rate_as(self.model(), s, legs, self.f_ctrl)
+    }
+
+    /// BM2 or BM1, and whether the work W is integrated (see [`Model`]).
+    #[inline(always)]
+    fn model(&self) -> Model {
+        Model {
+            two: self.p.dof == Dof::Two,
+            work: self.work,
+        }
+    }
+
+    /// d(x, z, ẋ, ż, W)/dt from the leg forces for model `m`: BM1 holds ẋ and accumulates the
+    /// constraint's work, BM2 adds the control force `f_ctrl` (Eqs. 22, 32, 39, 42).
+    #[inline(always)]
+    fn rate_as(&self, m: Model, s: &PedState, legs: &Legs, f_ctrl: f64) -> PedState {
         let (mut fx, mut fz) = (legs.lead.fx_n, legs.lead.fz_n);
         if let Some(f) = &legs.trail {
             fx += f.fx_n;
@@ -221,16 +338,12 @@ impl<S> Walker<S> {
         }
         let xd = s[2];
         let zdd = fz * self.inv_mass - G;
-        match self.p.dof {
-            Dof::One => [xd, s[3], 0.0, zdd, -fx * xd],
-            Dof::Two => [
-                xd,
-                s[3],
-                (fx + self.f_ctrl) * self.inv_mass,
-                zdd,
-                self.f_ctrl * xd,
-            ],
-        }
+        let (xdd, wd) = if m.two {
+            ((fx + f_ctrl) * self.inv_mass, f_ctrl * xd)
+        } else {
+            (0.0, -fx * xd)
+        };
+        [xd, s[3], xdd, zdd, if m.work { wd } else { 0.0 }]
     }
 
     /// Load the modes with the reactions of the feet (Eq. 43).
@@ -242,25 +355,27 @@ impl<S> Walker<S> {
         }
     }
 
-    /// One RK4 step of length h from `s` with k1 given, on a ground without modes: the walker
-    /// is then independent of the others and its stages stay in registers. `frames` are the
-    /// ground's frames at t + h/2 and t + h.
+    /// One RK4 step of length h from `s` with k1 given, on a ground without modes, for model
+    /// `m` and control force `f_ctrl`: the walker is then independent of the others and its
+    /// stages stay in registers. `frames` are the ground's frames at t + h/2 and t + h.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn rk4_uncoupled<Gr: Ground<Spot = S>>(
         &self,
+        m: Model,
+        f_ctrl: f64,
         g: &Gr,
         frames: (Gr::Frame, Gr::Frame),
         s: &PedState,
         k1: &PedState,
         h: f64,
     ) -> PedState {
-        let f = |frame, y: PedState| self.rate(&y, &self.legs(g, frame, &[], &y));
+        let f = |frame, y: PedState| self.rate_as(m, &y, &self.legs(g, frame, &[], &y), f_ctrl);
         let half = 0.5 * h;
-        let k2 = f(frames.0, axpy(s, half, k1));
-        let k3 = f(frames.0, axpy(s, half, &k2));
-        let k4 = f(frames.1, axpy(s, h, &k3));
-        let sixth = h / 6.0;
-        std::array::from_fn(|j| rk4_combine(s[j], sixth, [k1[j], k2[j], k3[j], k4[j]]))
+        let k2 = f(frames.0, m.axpy(s, half, k1));
+        let k3 = f(frames.0, m.axpy(s, half, &k2));
+        let k4 = f(frames.1, m.axpy(s, h, &k3));
+        m.combine(s, h / 6.0, [k1, &k2, &k3, &k4])
     }
 
     fn leg_lengths<Gr: Ground<Spot = S>>(
@@ -299,18 +414,27 @@ impl<S> Walker<S> {
 
     /// Event function, an event when it reaches ≥ 0: toe-off L_t − L_p in double support;
     /// after the CoM passed the leading foot, the touch-down condition of the foot rule.
-    #[inline]
+    /// `legs`, when given, are the leg forces at `s`: the toe-off test then takes their
+    /// trailing-leg length (the same value, without a second square root).
+    #[inline(always)]
     fn event_value<Gr: Ground<Spot = S>>(
         &self,
         g: &Gr,
         frame: Gr::Frame,
         s: &PedState,
         modes: &[f64],
+        legs: Option<&Legs>,
     ) -> Option<f64> {
         let lp = self.p.rest_length_m;
         if let Some(t) = &self.trail {
-            let (h, _) = g.motion(frame, &t.contact.spot, modes);
-            return Some(norm(s[0] - t.contact.x_m, s[1] - h) - lp);
+            let length = match legs.and_then(|l| l.trail) {
+                Some(f) => f.length_m,
+                None => {
+                    let (h, _) = g.motion(frame, &t.contact.spot, modes);
+                    norm(s[0] - t.contact.x_m, s[1] - h)
+                }
+            };
+            return Some(length - lp);
         }
         if !self.passed {
             return None;
@@ -325,6 +449,86 @@ impl<S> Walker<S> {
                 lp * self.rule_sin - (s[1] - g.height_at(frame, xn, modes))
             }
         })
+    }
+
+    /// BM2 control force F = (E0 − E)/(ẋ dt) when E < E0, held over the step (Eqs. 29–31,
+    /// 42), with E of Eq. 30 at state `s` for legs of `lengths` (L_p for a foot in the air).
+    #[inline]
+    fn control_force(&self, s: &PedState, lengths: &[f64; 2], dt: f64) -> f64 {
+        let e = energy_j(&self.p, s[1], [s[2], s[3]], lengths);
+        let xd = s[2];
+        if e < self.e0 && xd > 0.0 {
+            (self.e0 - e) / (xd * dt)
+        } else {
+            0.0
+        }
+    }
+
+    /// Sample n's share of the gait figures: the total vertical GRF once past the transient,
+    /// and the current step's largest leg GRF and smallest axial force.
+    #[inline(always)]
+    fn sample(&mut self, n: usize, legs: &Legs) {
+        if n >= self.entry_step + self.grf_skip {
+            self.grf.push(legs.total_fz());
+        }
+        if let Some(step) = self.steps.last_mut() {
+            legs.extremes(&mut step.max_leg_grf_n, &mut step.min_axial_n);
+        }
+    }
+
+    /// Fallen, walking backwards, stalled or still walking at state `s` and time t.
+    #[inline(always)]
+    fn status_at<Gr: Ground<Spot = S>>(
+        &self,
+        g: &Gr,
+        frame: Gr::Frame,
+        s: &PedState,
+        modes: &[f64],
+        t: f64,
+    ) -> GaitStatus {
+        let (h, _) = g.motion(frame, &self.lead.spot, modes);
+        if s[1] - h < FALL_FRACTION * self.p.rest_length_m {
+            GaitStatus::Fell { t_s: t }
+        } else if s[2] < 0.0 {
+            GaitStatus::Backwards { t_s: t }
+        } else if t - self.last_td_s > STALL_S {
+            GaitStatus::Stalled {
+                t_s: self.last_td_s,
+            }
+        } else {
+            GaitStatus::Walking
+        }
+    }
+
+    /// Fall, backwards and stall checks at time t after a step, and the exit from a walkway
+    /// of `length`; true when the walker is done from now on.
+    #[inline(always)]
+    fn check<Gr: Ground<Spot = S>>(
+        &mut self,
+        g: &Gr,
+        frame: Gr::Frame,
+        s: &PedState,
+        modes: &[f64],
+        t: f64,
+        length: Option<f64>,
+    ) -> bool {
+        let mut changed = false;
+        let status = self.status_at(g, frame, s, modes, t);
+        if !status.is_walking() {
+            self.status = status;
+            self.active = false;
+            self.done = true;
+            changed = true;
+        }
+        if let Some(l) = length
+            && self.exited_at.is_none()
+            && s[0] >= l
+        {
+            self.exited_at = Some(t);
+            self.done = true;
+            changed = true;
+        }
+        changed
     }
 
     fn foot_ahead(&self, s: &PedState) -> f64 {
@@ -410,7 +614,8 @@ impl<Gr: Ground> Pass<'_, Gr> {
             for (wi, walker) in w.iter().enumerate() {
                 let y = &self.y.peds[wi];
                 out.peds[wi] = if walker.active {
-                    walker.rk4_uncoupled(g, (mid, end), y, &self.k1.peds[wi], h)
+                    let (m, f_ctrl) = (walker.model(), walker.f_ctrl);
+                    walker.rk4_uncoupled(m, f_ctrl, g, (mid, end), y, &self.k1.peds[wi], h)
                 } else {
                     *y
                 };
@@ -442,14 +647,14 @@ impl<Gr: Ground> Pass<'_, Gr> {
         let (g, y) = (self.g, self.y);
         let mut first: Option<(f64, usize)> = None;
         for (wi, w) in self.walkers.iter().enumerate().filter(|(_, w)| w.active) {
-            let Some(g1) = w.event_value(g, end, &next.peds[wi], &next.modes) else {
+            let Some(g1) = w.event_value(g, end, &next.peds[wi], &next.modes, None) else {
                 continue;
             };
             if g1 < 0.0 {
                 continue;
             }
             let g0 = w
-                .event_value(g, self.frame, &y.peds[wi], &y.modes)
+                .event_value(g, self.frame, &y.peds[wi], &y.modes, None)
                 .unwrap_or(-1.0);
             let tau = if g0 >= 0.0 {
                 0.0
@@ -468,7 +673,7 @@ impl<Gr: Ground> Pass<'_, Gr> {
                     };
                     let frame = self.rk4(mid, s, trial);
                     let gm = w
-                        .event_value(g, frame, &trial.peds[wi], &trial.modes)
+                        .event_value(g, frame, &trial.peds[wi], &trial.modes, None)
                         .unwrap_or(-1.0);
                     if gm >= 0.0 {
                         hi = mid;
@@ -497,6 +702,116 @@ impl<Gr: Ground> Pass<'_, Gr> {
         }
         first
     }
+}
+
+/// A lone walker between the samples of [`quiet_run`]: sample n at time t, the ground's frame
+/// and the state there; the control force and k1 once the sample is prepared; the
+/// current step's largest leg GRF and smallest axial force so far.
+#[derive(Clone, Copy)]
+struct Quiet<F> {
+    n: usize,
+    t: f64,
+    frame: F,
+    s: PedState,
+    f_ctrl: f64,
+    k1: PedState,
+    max_grf: f64,
+    min_axial: f64,
+}
+
+/// Why [`quiet_run`] returned.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum QuietStop {
+    /// The sample is prepared and its step holds an event, or the run ends at it.
+    Pending,
+    /// At a new sample the walker has passed its leading foot or stopped walking.
+    Changed,
+}
+
+/// Samples and steps of a lone walker on a ground without modes (BM2 when `TWO`) for as long
+/// as the walker itself does not change: the control force, k1, the GRF sample (into `grf`
+/// when `record`), the RK4 step, the event test on the legs of the next sample (its
+/// trailing-leg length is the toe-off test), the foot-passed and status tests. The walker is
+/// only read, so its parameters and feet stay in registers; W is not integrated (no series).
+#[inline(never)]
+fn quiet_run<Gr: Ground, const TWO: bool>(
+    g: &Gr,
+    w: &Walker<Gr::Spot>,
+    grf: &mut Vec<f64>,
+    q: &mut Quiet<Gr::Frame>,
+    end_n: Option<usize>,
+    dt: f64,
+    record: bool,
+) -> QuietStop {
+    let m = Model {
+        two: TWO,
+        work: false,
+    };
+    let grf_from = w.entry_step + w.grf_skip;
+    let Quiet {
+        mut n,
+        mut t,
+        mut frame,
+        mut s,
+        mut max_grf,
+        mut min_axial,
+        ..
+    } = *q;
+    // Sample n from the legs there: the control force, k1 and the gait records.
+    let mut prepare = |n: usize, s: &PedState, legs: &Legs| {
+        let f_ctrl = if TWO {
+            w.control_force(s, &legs.lengths(w.p.rest_length_m), dt)
+        } else {
+            0.0
+        };
+        if record {
+            if n >= grf_from {
+                grf.push(legs.total_fz());
+            }
+            legs.extremes(&mut max_grf, &mut min_axial);
+        }
+        (f_ctrl, w.rate_as(m, s, legs, f_ctrl))
+    };
+    // n as f64, counted in floating point (exact up to 2^53).
+    let mut n_f = n as f64;
+    let (mut f_ctrl, mut k1) = prepare(n, &s, &w.legs(g, frame, &[], &s));
+    let stop = loop {
+        if end_n.is_some_and(|e| n >= e) {
+            break QuietStop::Pending;
+        }
+        let (mid, end) = g.stage_frames(frame, t, dt);
+        let next = w.rk4_uncoupled(m, f_ctrl, g, (mid, end), &s, &k1, dt);
+        let mut legs = w.legs(g, end, &[], &next);
+        if w.event_value(g, end, &next, &[], Some(&legs))
+            .is_some_and(|v| v >= 0.0)
+        {
+            break QuietStop::Pending;
+        }
+        n += 1;
+        n_f += 1.0;
+        t = n_f * dt;
+        s = next;
+        frame = end;
+        if n.is_multiple_of(REANCHOR_STEPS) {
+            frame = g.frame(t);
+            legs = w.legs(g, frame, &[], &s);
+        }
+        if (!w.passed && s[0] >= w.lead.x_m) || !w.status_at(g, frame, &s, &[], t).is_walking() {
+            break QuietStop::Changed;
+        }
+        (f_ctrl, k1) = prepare(n, &s, &legs);
+    };
+    *q = Quiet {
+        n,
+        t,
+        frame,
+        s,
+        f_ctrl,
+        k1,
+        max_grf,
+        min_axial,
+    };
+    stop
 }
 
 /// Recorded channels (when asked).
@@ -587,7 +902,7 @@ impl<Gr: Ground> Run<Gr> {
         let walkers: Vec<Walker<Gr::Spot>> = pedestrians
             .iter()
             .zip(starts)
-            .map(|(p, s)| Walker::new(p, *s, settings, ground.spot(0.0)))
+            .map(|(p, s)| Walker::new(p, *s, settings, record, ground.spot(0.0)))
             .collect();
         let np = walkers.len();
         let end_n = settings.duration_s.map(|d| (d / dt).round() as usize);
@@ -719,13 +1034,8 @@ impl<Gr: Ground> Run<Gr> {
             if !(w.active && w.p.dof == Dof::Two) {
                 continue;
             }
-            let e = w.energy(&self.ground, self.frame, s, &self.y.modes);
-            let xd = s[2];
-            w.f_ctrl = if e < w.e0 && xd > 0.0 {
-                (w.e0 - e) / (xd * self.dt)
-            } else {
-                0.0
-            };
+            let lengths = w.leg_lengths(&self.ground, self.frame, s, &self.y.modes);
+            w.f_ctrl = w.control_force(s, &lengths, self.dt);
         }
     }
 
@@ -877,17 +1187,8 @@ impl<Gr: Ground> Run<Gr> {
             );
         }
         for (w, a) in self.walkers.iter_mut().zip(&self.legs) {
-            if !w.active {
-                continue;
-            }
-            if self.n >= w.entry_step + w.grf_skip {
-                w.grf.push(a.lead.fz_n + a.trail.map_or(0.0, |f| f.fz_n));
-            }
-            if let Some(step) = w.steps.last_mut() {
-                for f in std::iter::once(&a.lead).chain(&a.trail) {
-                    step.max_leg_grf_n = step.max_leg_grf_n.max(f.fz_n);
-                    step.min_axial_n = step.min_axial_n.min(f.axial_n);
-                }
+            if w.active {
+                w.sample(self.n, a);
             }
         }
         let Some(rec) = &mut self.recorder else {
@@ -938,66 +1239,122 @@ impl<Gr: Ground> Run<Gr> {
         let length = self.ground.length_m();
         let mut changed = false;
         for (w, s) in self.walkers.iter_mut().zip(&self.y.peds) {
-            if !w.active {
-                continue;
-            }
-            let (h, _) = self.ground.motion(self.frame, &w.lead.spot, &self.y.modes);
-            let status = if s[1] - h < FALL_FRACTION * w.p.rest_length_m {
-                GaitStatus::Fell { t_s: self.t }
-            } else if s[2] < 0.0 {
-                GaitStatus::Backwards { t_s: self.t }
-            } else if self.t - w.last_td_s > STALL_S {
-                GaitStatus::Stalled { t_s: w.last_td_s }
-            } else {
-                GaitStatus::Walking
-            };
-            if !status.is_walking() {
-                w.status = status;
-                w.active = false;
-                w.done = true;
-                changed = true;
-            }
-            if let Some(l) = length
-                && w.exited_at.is_none()
-                && s[0] >= l
-            {
-                w.exited_at = Some(self.t);
-                w.done = true;
-                changed = true;
+            if w.active {
+                changed |= w.check(&self.ground, self.frame, s, &self.y.modes, self.t, length);
             }
         }
-        if changed && self.walkers.iter().all(|w| w.done) {
+        if changed {
+            self.end_if_all_done();
+        }
+    }
+
+    /// Set the end time `tail_s` from now once every walker is done.
+    fn end_if_all_done(&mut self) {
+        if self.walkers.iter().all(|w| w.done) {
             let stop = ((self.t + self.tail_s) / self.dt).round() as usize;
             self.end_n = Some(self.end_n.map_or(stop, |e| e.min(stop)));
         }
     }
 
+    /// Step a lone walker on a ground without modes with [`quiet_run`] for as long as nothing
+    /// but its state changes. The stages, events, samples and checks are those of
+    /// [`Self::step`], [`Self::record`] (when `record`) and [`Self::check_walkers`]. Returns
+    /// where the generic loop resumes: at a sample boundary once the walker is done, or with
+    /// the current sample prepared (control, k1, record) when its step holds an event or the
+    /// run ends there.
+    fn quiet_steps(&mut self, record: bool) -> Resume {
+        let lone = self.walkers.len() == 1 && self.walkers[0].active;
+        if !(lone && self.ground.n_modes() == 0 && self.recorder.is_none()) {
+            return Resume::Top;
+        }
+        let (g, w) = (&self.ground, &mut self.walkers[0]);
+        let (max_grf, min_axial) = w
+            .steps
+            .last()
+            .map_or((0.0, f64::INFINITY), |s| (s.max_leg_grf_n, s.min_axial_n));
+        let mut q = Quiet {
+            n: self.n,
+            t: self.t,
+            frame: self.frame,
+            s: self.y.peds[0],
+            f_ctrl: w.f_ctrl,
+            k1: [0.0; PED_DOFS],
+            max_grf,
+            min_axial,
+        };
+        let mut grf = std::mem::take(&mut w.grf);
+        let (end_n, dt) = (self.end_n, self.dt);
+        let resume = loop {
+            let w = &self.walkers[0];
+            let stop = if w.p.dof == Dof::Two {
+                quiet_run::<Gr, true>(g, w, &mut grf, &mut q, end_n, dt, record)
+            } else {
+                quiet_run::<Gr, false>(g, w, &mut grf, &mut q, end_n, dt, record)
+            };
+            if stop == QuietStop::Pending {
+                break Resume::Step;
+            }
+            let w = &mut self.walkers[0];
+            if !w.passed {
+                w.passed = q.s[0] >= w.lead.x_m;
+            }
+            if w.check(g, q.frame, &q.s, &[], q.t, None) {
+                break Resume::Top;
+            }
+        };
+        let w = &mut self.walkers[0];
+        w.grf = grf;
+        w.f_ctrl = q.f_ctrl;
+        if let Some(step) = w.steps.last_mut() {
+            (step.max_leg_grf_n, step.min_axial_n) = (q.max_grf, q.min_axial);
+        }
+        (self.n, self.t, self.frame) = (q.n, q.t, q.frame);
+        self.y.peds[0] = q.s;
+        self.scratch.k1.peds[0] = q.k1;
+        if resume == Resume::Top {
+            self.end_if_all_done();
+        }
+        resume
+    }
+
     /// Run until the end time (duration, or all pedestrians gone plus the tail).
     pub(super) fn run_to_end(&mut self) {
+        let mut resume = Resume::Top;
         loop {
-            self.activate();
-            self.control();
-            self.first_stage(true);
-            self.record();
+            if resume == Resume::Top {
+                self.activate();
+                self.control();
+                self.first_stage(true);
+                self.record();
+            }
             if self.end_n.is_some_and(|e| self.n >= e) {
                 break;
             }
             self.step();
             self.check_walkers();
+            resume = self.quiet_steps(true);
         }
     }
 
     /// Step until walker 0 has at least `steps` touch-downs or stops walking; false if stopped.
     pub(super) fn run_until_steps(&mut self, steps: usize) -> bool {
+        let mut resume = Resume::Top;
         while self.walkers[0].steps.len() < steps {
             if !self.walkers[0].status.is_walking() || self.end_n.is_some_and(|e| self.n >= e) {
                 return false;
             }
-            self.activate();
-            self.control();
-            self.first_stage(false);
+            if resume == Resume::Top {
+                self.activate();
+                self.control();
+                self.first_stage(false);
+            }
             self.step();
             self.check_walkers();
+            resume = if self.walkers[0].steps.len() < steps {
+                self.quiet_steps(false)
+            } else {
+                Resume::Top
+            };
         }
         true
     }
