@@ -133,6 +133,15 @@ impl Legs {
     }
 }
 
+/// The inputs of a walker's stages besides the state (see [`Walker::rk4_uncoupled`]).
+#[derive(Clone, Copy)]
+struct Stage<'a, S> {
+    m: Model,
+    f_ctrl: f64,
+    /// The trailing foot in double support.
+    trail: Option<&'a Trail<S>>,
+}
+
 /// What a walker's stages integrate. BM1 holds ẋ exactly (its rate is 0), and the work W of
 /// the BM1 constraint or BM2 control is only read by the recorded series, so it is integrated
 /// only when they are asked (W stays 0 otherwise). The state entries a model holds are copied,
@@ -278,6 +287,20 @@ impl<S> Walker<S> {
         modes: &[f64],
         s: &PedState,
     ) -> Legs {
+        self.legs_on(self.trail.as_ref(), g, frame, modes, s)
+    }
+
+    /// [`Self::legs`] with the trailing foot `trail` (the walker's own, passed on so that a
+    /// caller that knows whether there is one gets code without the test).
+    #[inline(always)]
+    fn legs_on<Gr: Ground<Spot = S>>(
+        &self,
+        trail: Option<&Trail<S>>,
+        g: &Gr,
+        frame: Gr::Frame,
+        modes: &[f64],
+        s: &PedState,
+    ) -> Legs {
         let com = [s[0], s[1]];
         let vel = [s[2], s[3]];
         let force = |leg: LegVector, foot_vz, damping| {
@@ -290,13 +313,13 @@ impl<S> Walker<S> {
         };
         let (yl, vl) = g.motion(frame, &self.lead.spot, modes);
         let mut alpha = 1.0;
-        let mut trail = None;
+        let mut trail_force = None;
         let mut y_trail = 0.0;
-        if let Some(t) = &self.trail {
+        if let Some(t) = trail {
             let (yt, vt) = g.motion(frame, &t.contact.spot, modes);
             let leg = LegVector::new(com, [t.contact.x_m, yt]);
             alpha = t.transition.alpha(leg.length_m);
-            trail = Some(force(leg, vt, (1.0 - alpha) * self.c_leg));
+            trail_force = Some(force(leg, vt, (1.0 - alpha) * self.c_leg));
             y_trail = yt;
         }
         let lead = force(
@@ -306,7 +329,7 @@ impl<S> Walker<S> {
         );
         Legs {
             lead,
-            trail,
+            trail: trail_force,
             y_lead: yl,
             y_trail,
         }
@@ -355,22 +378,35 @@ impl<S> Walker<S> {
         }
     }
 
-    /// One RK4 step of length h from `s` with k1 given, on a ground without modes, for model
-    /// `m` and control force `f_ctrl`: the walker is then independent of the others and its
-    /// stages stay in registers. `frames` are the ground's frames at t + h/2 and t + h.
+    /// What the stages take besides the state: the walker's own model, control force and
+    /// trailing foot.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
+    fn stage(&self) -> Stage<'_, S> {
+        Stage {
+            m: self.model(),
+            f_ctrl: self.f_ctrl,
+            trail: self.trail.as_ref(),
+        }
+    }
+
+    /// One RK4 step of length h from `s` with k1 given, on a ground without modes, with the
+    /// stage inputs `st`: the walker is then independent of the others and its stages stay in
+    /// registers. `frames` are the ground's frames at t + h/2 and t + h.
+    #[inline(always)]
     fn rk4_uncoupled<Gr: Ground<Spot = S>>(
         &self,
-        m: Model,
-        f_ctrl: f64,
+        st: Stage<'_, S>,
         g: &Gr,
         frames: (Gr::Frame, Gr::Frame),
         s: &PedState,
         k1: &PedState,
         h: f64,
     ) -> PedState {
-        let f = |frame, y: PedState| self.rate_as(m, &y, &self.legs(g, frame, &[], &y), f_ctrl);
+        let Stage { m, f_ctrl, trail } = st;
+        let f = |frame, y: PedState| {
+            let legs = self.legs_on(trail, g, frame, &[], &y);
+            self.rate_as(m, &y, &legs, f_ctrl)
+        };
         let half = 0.5 * h;
         let k2 = f(frames.0, m.axpy(s, half, k1));
         let k3 = f(frames.0, m.axpy(s, half, &k2));
@@ -426,14 +462,14 @@ impl<S> Walker<S> {
         legs: Option<&Legs>,
     ) -> Option<f64> {
         let lp = self.p.rest_length_m;
-        if let Some(t) = &self.trail {
-            let length = match legs.and_then(|l| l.trail) {
-                Some(f) => f.length_m,
-                None => {
-                    let (h, _) = g.motion(frame, &t.contact.spot, modes);
-                    norm(s[0] - t.contact.x_m, s[1] - h)
-                }
-            };
+        let trail_length = match legs {
+            Some(l) => l.trail.map(|f| f.length_m),
+            None => self.trail.as_ref().map(|t| {
+                let (h, _) = g.motion(frame, &t.contact.spot, modes);
+                norm(s[0] - t.contact.x_m, s[1] - h)
+            }),
+        };
+        if let Some(length) = trail_length {
             return Some(length - lp);
         }
         if !self.passed {
@@ -614,8 +650,7 @@ impl<Gr: Ground> Pass<'_, Gr> {
             for (wi, walker) in w.iter().enumerate() {
                 let y = &self.y.peds[wi];
                 out.peds[wi] = if walker.active {
-                    let (m, f_ctrl) = (walker.model(), walker.f_ctrl);
-                    walker.rk4_uncoupled(m, f_ctrl, g, (mid, end), y, &self.k1.peds[wi], h)
+                    walker.rk4_uncoupled(walker.stage(), g, (mid, end), y, &self.k1.peds[wi], h)
                 } else {
                     *y
                 };
@@ -728,21 +763,45 @@ enum QuietStop {
     Changed,
 }
 
+/// How far [`quiet_run`] may go: the end sample, the time step, whether samples are recorded.
+#[derive(Clone, Copy)]
+struct QuietRun {
+    end_n: Option<usize>,
+    dt: f64,
+    record: bool,
+}
+
 /// Samples and steps of a lone walker on a ground without modes (BM2 when `TWO`) for as long
 /// as the walker itself does not change: the control force, k1, the GRF sample (into `grf`
-/// when `record`), the RK4 step, the event test on the legs of the next sample (its
+/// when recording), the RK4 step, the event test on the legs of the next sample (its
 /// trailing-leg length is the toe-off test), the foot-passed and status tests. The walker is
 /// only read, so its parameters and feet stay in registers; W is not integrated (no series).
+/// Single and double support get code of their own.
 #[inline(never)]
 fn quiet_run<Gr: Ground, const TWO: bool>(
     g: &Gr,
     w: &Walker<Gr::Spot>,
     grf: &mut Vec<f64>,
     q: &mut Quiet<Gr::Frame>,
-    end_n: Option<usize>,
-    dt: f64,
-    record: bool,
+    run: QuietRun,
 ) -> QuietStop {
+    match &w.trail {
+        Some(t) => quiet_loop::<Gr, TWO>(g, w, Some(t), grf, q, run),
+        None => quiet_loop::<Gr, TWO>(g, w, None, grf, q, run),
+    }
+}
+
+/// [`quiet_run`] with the walker's trailing foot `trail`.
+#[inline(always)]
+fn quiet_loop<Gr: Ground, const TWO: bool>(
+    g: &Gr,
+    w: &Walker<Gr::Spot>,
+    trail: Option<&Trail<Gr::Spot>>,
+    grf: &mut Vec<f64>,
+    q: &mut Quiet<Gr::Frame>,
+    run: QuietRun,
+) -> QuietStop {
+    let QuietRun { end_n, dt, record } = run;
     let m = Model {
         two: TWO,
         work: false,
@@ -772,16 +831,18 @@ fn quiet_run<Gr: Ground, const TWO: bool>(
         }
         (f_ctrl, w.rate_as(m, s, legs, f_ctrl))
     };
+    let legs_at = |frame, s: &PedState| w.legs_on(trail, g, frame, &[], s);
     // n as f64, counted in floating point (exact up to 2^53).
     let mut n_f = n as f64;
-    let (mut f_ctrl, mut k1) = prepare(n, &s, &w.legs(g, frame, &[], &s));
+    let (mut f_ctrl, mut k1) = prepare(n, &s, &legs_at(frame, &s));
     let stop = loop {
         if end_n.is_some_and(|e| n >= e) {
             break QuietStop::Pending;
         }
         let (mid, end) = g.stage_frames(frame, t, dt);
-        let next = w.rk4_uncoupled(m, f_ctrl, g, (mid, end), &s, &k1, dt);
-        let mut legs = w.legs(g, end, &[], &next);
+        let st = Stage { m, f_ctrl, trail };
+        let next = w.rk4_uncoupled(st, g, (mid, end), &s, &k1, dt);
+        let mut legs = legs_at(end, &next);
         if w.event_value(g, end, &next, &[], Some(&legs))
             .is_some_and(|v| v >= 0.0)
         {
@@ -794,7 +855,7 @@ fn quiet_run<Gr: Ground, const TWO: bool>(
         frame = end;
         if n.is_multiple_of(REANCHOR_STEPS) {
             frame = g.frame(t);
-            legs = w.legs(g, frame, &[], &s);
+            legs = legs_at(frame, &s);
         }
         if (!w.passed && s[0] >= w.lead.x_m) || !w.status_at(g, frame, &s, &[], t).is_walking() {
             break QuietStop::Changed;
@@ -1283,13 +1344,17 @@ impl<Gr: Ground> Run<Gr> {
             min_axial,
         };
         let mut grf = std::mem::take(&mut w.grf);
-        let (end_n, dt) = (self.end_n, self.dt);
+        let run = QuietRun {
+            end_n: self.end_n,
+            dt: self.dt,
+            record,
+        };
         let resume = loop {
             let w = &self.walkers[0];
             let stop = if w.p.dof == Dof::Two {
-                quiet_run::<Gr, true>(g, w, &mut grf, &mut q, end_n, dt, record)
+                quiet_run::<Gr, true>(g, w, &mut grf, &mut q, run)
             } else {
-                quiet_run::<Gr, false>(g, w, &mut grf, &mut q, end_n, dt, record)
+                quiet_run::<Gr, false>(g, w, &mut grf, &mut q, run)
             };
             if stop == QuietStop::Pending {
                 break Resume::Step;
