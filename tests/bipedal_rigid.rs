@@ -253,3 +253,55 @@ fn unstable_gait_is_a_status() {
     let ped = BipedalPedestrian { params: bad, ..ped };
     assert!(simulate(&Surface::Rigid, &[ped], &settings, false).is_err());
 }
+
+/// A lone walker on rigid ground is stepped by the solver's lone-walker kernel; beside a second
+/// pedestrian (one that enters after the end, so it adds no events) it goes through the generic
+/// integrator. Both give the same outcome to the bit, for BM1 and BM2, both foot rules, a
+/// converged start, a walk that fails, and with or without recorded series.
+#[test]
+fn lone_walker_matches_generic_path() {
+    let rows = read_table("tableA4_ts1_calibrated.csv");
+    let settings = GaitSettings {
+        duration_s: Some(12.0),
+        ..GaitSettings::default()
+    };
+    let unstable = BipedalParams {
+        rest_length_m: 1.10,
+        leg_stiffness_n_per_m: 21_720.0,
+        damping_ratio: -0.20,
+        ..table42_set3(FootPlacement::FixedStepLength)
+    };
+    let cases = [
+        (
+            table_a4_params(&rows[0], Dof::One),
+            InitialConditions::Given,
+        ),
+        (
+            table_a4_params(&rows[7], Dof::Two),
+            InitialConditions::Given,
+        ),
+        (
+            table42_set3(FootPlacement::FixedAttackAngle),
+            InitialConditions::Converged,
+        ),
+        (unstable, InitialConditions::Given),
+    ];
+    for (params, initial) in cases {
+        let lone = at_origin(params, initial);
+        let late = BipedalPedestrian {
+            entry_time_s: 100.0,
+            ..lone
+        };
+        let reference = simulate(&Surface::Rigid, &[lone, late], &settings, false)
+            .expect("valid run")
+            .pedestrians[0]
+            .clone();
+        for record in [false, true] {
+            let r = simulate(&Surface::Rigid, &[lone], &settings, record).expect("valid run");
+            assert_eq!(
+                r.pedestrians[0], reference,
+                "{params:?} {initial:?}, record {record}"
+            );
+        }
+    }
+}
