@@ -168,8 +168,8 @@ pub fn gait_metrics(trace: &GaitTrace<'_>) -> Result<GaitMetrics, String> {
 /// Harmonics summed by [`fourier_amplitudes`].
 const HARMONICS: usize = 4;
 
-/// Independent phasor chains of the grid sum: each advances by `CHAINS`·dt, so the rotations
-/// of neighbouring samples do not wait on each other.
+/// Phasor chains of the grid sum: each advances by `CHAINS`·dt over every `CHAINS`-th sample
+/// (the rotation error grows with the number of rotations of a chain).
 const CHAINS: usize = 4;
 
 /// e^{iω_k τ} for the harmonics k = 1..4 as (cos, sin) lanes.
@@ -231,7 +231,7 @@ impl Sums {
 /// |(2/T) ∫ F(t) e^{−i 2π h f t} dt| for h = 1..4 over [a, b], F linear between samples
 /// (trapezoidal rule on the samples inside the window plus the interpolated ends a and b).
 /// Interior samples carry weight dt; their phasors follow exact values at the first samples by
-/// rotation, in [`CHAINS`] interleaved chains.
+/// rotation, in [`CHAINS`] chains.
 fn fourier_amplitudes(trace: &GaitTrace<'_>, a: f64, b: f64, f: f64) -> [f64; HARMONICS] {
     let samples = trace.grf_total_n;
     let dt = trace.dt_s;
@@ -265,24 +265,19 @@ fn fourier_amplitudes(trace: &GaitTrace<'_>, a: f64, b: f64, f: f64) -> [f64; HA
     sums.add(0.5 * (h_first - dt) * samples[first], &p_first);
     sums.add(0.5 * (h_last - dt) * samples[last], &p_last);
     sums.add(0.5 * h_last * fb, &pb);
-    // Interior: dt Σ F_i e^{iω(t_i − a)} over first..=last.
-    let mut chains: [Phasors; CHAINS] =
-        std::array::from_fn(|j| Phasors::at(omega, grid_t(first + j) - a));
+    // Interior: dt Σ F_i e^{iω(t_i − a)} over first..=last, chain j summing every CHAINS-th
+    // sample from first + j. The chains run one after the other, each with its phasors and
+    // sums in registers.
     let advance = Phasors::at(omega, CHAINS as f64 * dt);
-    let mut partial = [Sums::default(); CHAINS];
     let grid = &samples[first..=last];
-    let mut blocks = grid.chunks_exact(CHAINS);
-    for block in &mut blocks {
-        for j in 0..CHAINS {
-            partial[j].add(dt * block[j], &chains[j]);
-            chains[j].rotate(&advance);
+    for j in 0..CHAINS.min(grid.len()) {
+        let mut chain = Phasors::at(omega, grid_t(first + j) - a);
+        let mut partial = Sums::default();
+        for &y in grid[j..].iter().step_by(CHAINS) {
+            partial.add(dt * y, &chain);
+            chain.rotate(&advance);
         }
-    }
-    for (j, &y) in blocks.remainder().iter().enumerate() {
-        partial[j].add(dt * y, &chains[j]);
-    }
-    for p in &partial {
-        sums.merge(p);
+        sums.merge(&partial);
     }
     magnitudes(&sums, a, b)
 }
