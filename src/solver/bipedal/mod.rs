@@ -2,9 +2,11 @@
 //! on a prescribed moving surface (Eqs. 34–38) or coupled to a modal structure (Eqs. 39–43).
 //!
 //! The state (modal coordinates, then per pedestrian x, z, ẋ, ż and the work W of the BM1 speed
-//! constraint or of the BM2 control force) is advanced by classic RK4 at a fixed dt. Toe-off and
-//! touch-down are located inside the step (regula falsi on RK4 sub-steps), so samples stay on
-//! the uniform grid t_n = n·dt while the feet change exactly at the events.
+//! constraint or of the BM2 control force, integrated only when time series are recorded) is
+//! advanced by classic RK4 at a fixed dt. Toe-off and touch-down are located inside the step
+//! (regula falsi on RK4 sub-steps), so samples stay on the uniform grid t_n = n·dt while the
+//! feet change exactly at the events. A lone pedestrian on rigid ground or a platform is
+//! stepped between its events by a kernel of its own, with the same stage code.
 
 mod converge;
 mod ground;
