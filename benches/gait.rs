@@ -1,7 +1,7 @@
 //! One 20 s BM1 rigid-ground gait at dt 1e-4 (200 000 steps), Table A.4 slow crossing 1.
 //! Reference: a straightforward Python implementation needs 3.8 s (target ≥ 500×, ≤ 7.6 ms).
-//! Measured on the 2-core 2.1 GHz development machine: 16.8 ms (≈ 226×, 84 ns a step, from
-//! 32–37 ms before the lone-walker kernel), 295 instructions a step (callgrind, from 905). The
+//! Measured on the 2-core 2.1 GHz development machine, quiet: 16.2 ms (≈ 234×, 81 ns a step,
+//! from 30.3 ms before the lone-walker kernel), 295 instructions a step (callgrind, from 905). The
 //! time is now set by latency, not instruction count: each RK4 stage's acceleration waits on a
 //! chain through √ and 1/L of its stage position (≈ 70 cycles), and a step holds two such
 //! chains in a row (k1 → k3 → next k1, and k2 → k4 → next k2), ≈ 175 cycles.
