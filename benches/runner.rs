@@ -2,8 +2,8 @@
 //! `target/stride-bench-runner.md`:
 //! - scale: a 1 000 000-run study of a cheap model (MF on a short one-mode bridge): runs/s and
 //!   the peak resident memory of `stride run` (target < 300 MB);
-//! - parallel speed-up: a solver-bound study (Aberfeldy MF crossings) with 1 and 2 threads,
-//!   measured in the same session as a ratio (target ≥ 1.8×).
+//! - parallel speed-up: a solver-bound study (600 Aberfeldy SMD crossings) with 1 and 2
+//!   threads, alternated three times in the same session, best of each (target ≥ 1.8×).
 //!
 //! `STRIDE_BENCH_RUNS` scales the first study down (e.g. 100000) on a slow machine.
 
@@ -18,6 +18,7 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
 
 fn run(study: &Path, out: &Path, threads: u32) -> (f64, f64, u64) {
     let _ = std::fs::remove_dir_all(out);
+    let start = std::time::Instant::now();
     let o = Command::new(env!("CARGO_BIN_EXE_stride"))
         .args([
             "run",
@@ -30,6 +31,7 @@ fn run(study: &Path, out: &Path, threads: u32) -> (f64, f64, u64) {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let elapsed_s = start.elapsed().as_secs_f64();
     let dir = std::fs::read_dir(out)
         .unwrap()
         .next()
@@ -39,7 +41,7 @@ fn run(study: &Path, out: &Path, threads: u32) -> (f64, f64, u64) {
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
     (
-        m["wall_time_s"].as_f64().unwrap(),
+        elapsed_s,
         m["peak_rss_mb"].as_f64().unwrap_or(f64::NAN),
         m["runs"].as_u64().unwrap(),
     )
@@ -64,20 +66,26 @@ fn main() {
     let solver_bound = write(
         &dir,
         "bound.yaml",
-        "study: bound\nseed: 1\nsolver: { dt: 0.001 }\nstructures:\n  aberfeldy:\n    length: 63.0\n    modes:\n      - { mass: 2547, frequency: 1.59, damping: 0.0084, shape: { expr: \"0.11867 - 1845.64/(4*pi*(x-31.881)^2 + 513.413*pi)\" } }\n    points: { midspan: 31.5 }\ncohorts:\n  w:\n    mass: 80\n    step_frequency: { uniform: [1.5, 1.65] }\n    step_length: 0.9\n    model: { smd: { parameters: silva-pimentel-2011 } }\n    dlf: [0.27]\nscenarios:\n  - { name: s, structure: aberfeldy, pedestrians: [{ cohort: w }] }\nmonte_carlo: { samples: 200 }\n",
+        "study: bound\nseed: 1\nsolver: { dt: 0.001 }\nstructures:\n  aberfeldy:\n    length: 63.0\n    modes:\n      - { mass: 2547, frequency: 1.59, damping: 0.0084, shape: { expr: \"0.11867 - 1845.64/(4*pi*(x-31.881)^2 + 513.413*pi)\" } }\n    points: { midspan: 31.5 }\ncohorts:\n  w:\n    mass: 80\n    step_frequency: { uniform: [1.5, 1.65] }\n    step_length: 0.9\n    model: { smd: { parameters: silva-pimentel-2011 } }\n    dlf: [0.27]\nscenarios:\n  - { name: s, structure: aberfeldy, pedestrians: [{ cohort: w }] }\nmonte_carlo: { samples: 600 }\n",
     );
-    let (t1, _, m) = run(&solver_bound, &dir.join("out-1"), 1);
-    let (t2, _, _) = run(&solver_bound, &dir.join("out-2"), 2);
+    // Best of three, alternating thread counts: the shortest time is the least disturbed by
+    // other load on a shared machine.
+    let (mut t1, mut t2, mut m) = (f64::INFINITY, f64::INFINITY, 0);
+    for _ in 0..3 {
+        let (a, _, runs) = run(&solver_bound, &dir.join("out-1"), 1);
+        let (b, _, _) = run(&solver_bound, &dir.join("out-2"), 2);
+        (t1, t2, m) = (t1.min(a), t2.min(b), runs);
+    }
     let report = format!(
         "# stride runner benchmark\n\n\
          | measure | value |\n|---|---|\n\
          | cheap study runs | {n} |\n\
-         | wall time, 2 threads | {wall:.1} s |\n\
+         | wall time, 2 threads (whole `stride run`: load, solve, write, summary) | {wall:.1} s |\n\
          | throughput | {:.0} runs/s |\n\
          | peak RSS of `stride run` | {rss:.0} MB (target < 300 MB) |\n\
          | solver-bound study (Aberfeldy SMD crossings) | {m} runs |\n\
-         | 1 thread | {t1:.2} s |\n\
-         | 2 threads | {t2:.2} s |\n\
+         | 1 thread (best of 3) | {t1:.2} s |\n\
+         | 2 threads (best of 3) | {t2:.2} s |\n\
          | speed-up | {:.2}× (target ≥ 1.8×) |\n\
          | machine cores | {} |\n",
         n as f64 / wall,

@@ -185,29 +185,44 @@ pub fn read_parquet(path: &Path) -> io::Result<Table> {
     for batch in reader {
         let batch = batch.map_err(io::Error::other)?;
         let schema = batch.schema();
-        for r in 0..batch.num_rows() {
-            let mut row = Row::new();
-            for (f, col) in schema.fields().iter().zip(batch.columns()) {
-                if col.is_null(r) {
-                    continue;
+        let mut columns = Vec::new();
+        for (f, col) in schema.fields().iter().zip(batch.columns()) {
+            let cells = |value: &dyn Fn(usize) -> Value| -> Vec<Option<Value>> {
+                (0..col.len())
+                    .map(|r| (!col.is_null(r)).then(|| value(r)))
+                    .collect()
+            };
+            let cells = match f.data_type() {
+                DataType::Float64 => {
+                    let c = col.as_primitive::<Float64Type>();
+                    cells(&|r| Value::F64(c.value(r)))
                 }
-                let v = match f.data_type() {
-                    DataType::Float64 => Value::F64(col.as_primitive::<Float64Type>().value(r)),
-                    DataType::UInt32 => Value::U32(col.as_primitive::<UInt32Type>().value(r)),
-                    DataType::UInt64 => Value::U64(col.as_primitive::<UInt64Type>().value(r)),
-                    DataType::Boolean => Value::Bool(col.as_boolean().value(r)),
-                    DataType::Utf8 => Value::Str(col.as_string::<i32>().value(r).to_string()),
-                    other => {
-                        return Err(io::Error::other(format!(
-                            "{}: unexpected column type {other}",
-                            path.display()
-                        )));
-                    }
-                };
-                row.push((f.name().clone(), v));
-            }
-            table.push(row);
+                DataType::UInt32 => {
+                    let c = col.as_primitive::<UInt32Type>();
+                    cells(&|r| Value::U32(c.value(r)))
+                }
+                DataType::UInt64 => {
+                    let c = col.as_primitive::<UInt64Type>();
+                    cells(&|r| Value::U64(c.value(r)))
+                }
+                DataType::Boolean => {
+                    let c = col.as_boolean();
+                    cells(&|r| Value::Bool(c.value(r)))
+                }
+                DataType::Utf8 => {
+                    let c = col.as_string::<i32>();
+                    cells(&|r| Value::Str(c.value(r).to_string()))
+                }
+                other => {
+                    return Err(io::Error::other(format!(
+                        "{}: unexpected column type {other}",
+                        path.display()
+                    )));
+                }
+            };
+            columns.push((f.name().as_str(), f.data_type().clone(), cells));
         }
+        table.append_columns(batch.num_rows(), columns);
     }
     Ok(table)
 }

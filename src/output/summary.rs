@@ -98,14 +98,11 @@ impl SummaryBuilder {
             .push(get("uk_na_limit").and_then(Value::as_f64));
     }
 
-    /// Add one pedestrians-table row of the run pushed last.
-    pub fn push_pedestrian(&mut self, row: &Row) {
+    /// Add one pedestrian of the run pushed last: its [`PEDESTRIAN_METRICS`] values, in
+    /// that order (`None` where the row has none).
+    pub fn push_pedestrian(&mut self, values: impl IntoIterator<Item = Option<f64>>) {
         let n = self.run_metrics;
-        for (m, vals) in PEDESTRIAN_METRICS.iter().zip(&mut self.values[n..]) {
-            let v = row
-                .iter()
-                .find(|(c, _)| c == m)
-                .and_then(|(_, v)| v.as_f64());
+        for (v, vals) in values.into_iter().zip(&mut self.values[n..]) {
             if let Some(v) = v {
                 vals.push(v);
             }
@@ -199,7 +196,11 @@ mod tests {
         }
         b.push(key(2.0), &row(3.0));
         for dlf1 in [0.2, 0.4] {
-            b.push_pedestrian(&vec![("dlf1".to_string(), Value::F64(dlf1))]);
+            let at = PEDESTRIAN_METRICS
+                .iter()
+                .position(|m| *m == "dlf1")
+                .unwrap();
+            b.push_pedestrian((0..PEDESTRIAN_METRICS.len()).map(|i| (i == at).then_some(dlf1)));
         }
         let t = b.finish();
         assert_eq!(t.len(), 3);

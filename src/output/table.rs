@@ -108,6 +108,39 @@ impl Table {
         t
     }
 
+    /// Append `rows` rows given column by column, each column's cells of the Arrow type
+    /// `data_type` (columns not given are null in these rows). A column of another type than
+    /// the table's is stored as null, like a mismatched cell in [`Table::push`].
+    pub fn append_columns(
+        &mut self,
+        rows: usize,
+        columns: Vec<(&str, DataType, Vec<Option<Value>>)>,
+    ) {
+        for (name, data_type, cells) in columns {
+            let i = match self.index.get(name) {
+                Some(&i) => i,
+                None if self.fixed => continue,
+                None => {
+                    let i = self.names.len();
+                    self.index.insert(name.to_string(), i);
+                    self.names.push(name.to_string());
+                    self.types.push(data_type.clone());
+                    self.columns.push(Vec::new());
+                    i
+                }
+            };
+            let col = &mut self.columns[i];
+            col.resize(self.rows, None);
+            if data_type == self.types[i] {
+                col.extend(cells);
+            }
+        }
+        self.rows += rows;
+        for col in &mut self.columns {
+            col.resize(self.rows, None);
+        }
+    }
+
     /// Append a row; a column's type is set by its first value (a later value of another
     /// type is stored as null, which never happens for stride's own columns).
     pub fn push(&mut self, row: Row) {

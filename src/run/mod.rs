@@ -255,6 +255,7 @@ pub fn finalize(study: &Study, dir: &Path, wall_s: f64) -> Result<(), String> {
             output::Table::default()
         };
         let (run_ids, ped_ids) = (t.column("run_id"), peds.column("run_id"));
+        let ped_metrics = output::summary::PEDESTRIAN_METRICS.map(|m| peds.column(m));
         let mut p = 0;
         for r in 0..t.len() {
             let row = t.row(r);
@@ -265,7 +266,10 @@ pub fn finalize(study: &Study, dir: &Path, wall_s: f64) -> Result<(), String> {
             summary.push(group_key(study, first + r as u64), &row);
             let id = run_ids.map(|c| &c[r]);
             while p < peds.len() && ped_ids.map(|c| &c[p]) == id {
-                summary.push_pedestrian(&peds.row(p));
+                summary.push_pedestrian(ped_metrics.map(|c| {
+                    c.and_then(|c| c[p].as_ref())
+                        .and_then(output::Value::as_f64)
+                }));
                 p += 1;
             }
         }
