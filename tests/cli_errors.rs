@@ -292,3 +292,16 @@ fn correlation_of_a_fixed_value() {
     );
     assert!(o.stderr.contains("give it a distribution"), "{}", o.stderr);
 }
+
+#[test]
+fn random_draw_of_a_whole_number_key() {
+    let text = BASE.replacen(
+        "pedestrians: [{ cohort: walker }]",
+        "pedestrians: [{ cohort: walker, count: { uniform: [1, 4] } }]",
+        1,
+    );
+    let o = validate(&text, "count.yaml");
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(o.stderr.contains("count.yaml:20:"), "{}", o.stderr);
+    assert!(o.stderr.contains("use grid or choice"), "{}", o.stderr);
+}

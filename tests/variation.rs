@@ -327,3 +327,20 @@ fn a_non_finite_expression_fails_only_its_run() {
     );
     assert_eq!(runs.len(), 2);
 }
+
+/// A crowd stream that brings nobody within its duration leaves the structure at rest: the
+/// run is ok with zero accelerations (it counts in the exceedance probabilities).
+#[test]
+fn a_stream_without_arrivals_is_a_structure_at_rest() {
+    let text = group_study("synchronised", "{ moving_force: {} }").replace(
+        "pedestrians: [{ cohort: g, count: 16, group: synchronised }]",
+        "pedestrians: [{ cohort: g, stream: { flow: 0.0001, duration: 1 } }]",
+    );
+    let s = study(&text);
+    assert!(
+        build::members(&s, &s.plan(0), &s.spec.scenarios[0])
+            .unwrap()
+            .is_empty()
+    );
+    assert_eq!(a_max(&s), 0.0);
+}

@@ -60,6 +60,19 @@ pub struct PointMetrics {
     pub comfort: ComfortClass,
 }
 
+impl PointMetrics {
+    /// A structure nobody walked on (a crowd stream with no arrivals in its duration): at
+    /// rest, so every acceleration is zero. Such runs count in the exceedance probabilities.
+    pub fn at_rest() -> Self {
+        PointMetrics {
+            a_max_mps2: 0.0,
+            a_rms_mps2: 0.0,
+            a_rms_1s_max_mps2: 0.0,
+            comfort: ComfortClass::from_peak(0.0),
+        }
+    }
+}
+
 /// Metrics of an acceleration history sampled every `dt_s` over the sample ranges `window`
 /// (sorted, disjoint). A 1-s RMS never spans a gap between ranges.
 pub fn point_metrics(

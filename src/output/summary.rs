@@ -117,7 +117,8 @@ impl SummaryBuilder {
             }
             let n = values.len() as f64;
             let mean = values.iter().sum::<f64>() / n;
-            let var = if values.len() > 1 {
+            let constant = values.iter().all(|v| *v == values[0]);
+            let var = if values.len() > 1 && !constant {
                 values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)
             } else {
                 0.0

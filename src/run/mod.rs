@@ -430,35 +430,45 @@ pub fn cli_validate(path: &Path) -> Result<u8, String> {
 
 /// `stride expand`: print the run table without solving.
 pub fn cli_expand(path: &Path, limit: u64) -> Result<u8, String> {
+    use std::io::Write;
     let study = load(path)?;
     let n = study.run_count();
-    println!("run_id\tscenario\tcase\tsample\tinputs");
-    for i in 0..n.min(limit) {
-        let plan = study.plan(i);
-        let inputs: Vec<String> = study
-            .inputs(&plan)
-            .into_iter()
-            .map(|(s, c)| format!("{}={}", study.slots[s].path, c))
-            .collect();
-        let case = plan.case.map_or(String::new(), |c| {
-            study
-                .cases
-                .as_ref()
-                .map_or(c.to_string(), |cs| cs.labels[c].clone())
-        });
-        println!(
-            "{}\t{}\t{}\t{}\t{}",
-            plan.id_hex(),
-            study.plans[plan.scenario].name,
-            case,
-            plan.sample,
-            inputs.join(" ")
-        );
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    let mut write = || -> std::io::Result<()> {
+        writeln!(out, "run_id\tscenario\tcase\tsample\tinputs")?;
+        for i in 0..n.min(limit) {
+            let plan = study.plan(i);
+            let inputs: Vec<String> = study
+                .inputs(&plan)
+                .into_iter()
+                .map(|(s, c)| format!("{}={}", study.slots[s].path, c))
+                .collect();
+            let case = plan.case.map_or(String::new(), |c| {
+                study
+                    .cases
+                    .as_ref()
+                    .map_or(c.to_string(), |cs| cs.labels[c].clone())
+            });
+            writeln!(
+                out,
+                "{}\t{}\t{}\t{}\t{}",
+                plan.id_hex(),
+                study.plans[plan.scenario].name,
+                case,
+                plan.sample,
+                inputs.join(" ")
+            )?;
+        }
+        if n > limit {
+            writeln!(out, "... {} more (use --limit)", n - limit)?;
+        }
+        out.flush()
+    };
+    match write() {
+        // `stride expand … | head` closes the pipe early: not an error.
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.to_string()),
+        _ => Ok(0),
     }
-    if n > limit {
-        println!("... {} more (use --limit)", n - limit);
-    }
-    Ok(0)
 }
 
 /// `stride run`.

@@ -3,7 +3,7 @@
 
 use crate::metrics::Series;
 use crate::metrics::gait::{DEFAULT_TRANSIENT_S, GaitStatus};
-use crate::metrics::structural::{UkNaFactors, point_metrics, response_metrics};
+use crate::metrics::structural::{PointMetrics, UkNaFactors, point_metrics, response_metrics};
 use crate::output::{ColumnType, Row, Schema, Value};
 use crate::pedestrian::bipedal::Dof;
 use crate::pedestrian::linear::Body;
@@ -249,14 +249,33 @@ fn solve(
         ));
     }
     let (surface, uk) = build::surface(study, &scenario.structure.value, picks)?;
+    let members = build::members(study, plan, scenario)?;
+    if let (true, None, Surface::Modal(structure)) =
+        (members.is_empty(), &scenario.duration, &surface)
+    {
+        // Only streams, and none had an arrival: the structure stays at rest.
+        let at_rest = vec![PointMetrics::at_rest(); structure.points.len()];
+        return Ok(Solved {
+            members,
+            metrics: structure_metrics(&structure.points, &at_rest, uk.as_ref()),
+            pedestrians: Vec::new(),
+            series: None,
+        });
+    }
     let first = &study.spec.cohorts[&scenario.pedestrians[0].cohort.value];
     if matches!(first.model.value, ModelSpec::Bipedal(_)) {
-        return solve_bipedal(study, plan, scenario, &surface, uk.as_ref(), record);
+        return solve_bipedal(
+            study,
+            plan,
+            (scenario, members),
+            &surface,
+            uk.as_ref(),
+            record,
+        );
     }
     let Surface::Modal(structure) = surface else {
         return Err("moving-force and SMD pedestrians need a modal structure".into());
     };
-    let members = build::members(study, plan, scenario)?;
     let pedestrians = members
         .iter()
         .map(|m| build::linear_pedestrian(study, scenario, m))
@@ -325,13 +344,12 @@ fn solve(
 fn solve_bipedal(
     study: &Study,
     plan: &RunPlan,
-    scenario: &ScenarioSpec,
+    (scenario, members): (&ScenarioSpec, Vec<build::Member>),
     surface: &Surface,
     uk: Option<&UkNaFactors>,
     record: bool,
 ) -> Result<Solved, String> {
     let picks = &plan.picks;
-    let members = build::members(study, plan, scenario)?;
     let (pedestrians, warnings) = build::bipedal_pedestrians(study, scenario, &members)?;
     for w in &warnings {
         tracing::warn!(run = %plan.id_hex(), "{w}");
@@ -384,6 +402,7 @@ fn solve_bipedal(
                     ),
                 ),
                 ("status".into(), Value::Str(status_name(&o.status).into())),
+                ("mass".into(), Value::F64(p.params.mass_kg)),
                 ("theta0".into(), Value::F64(o.start.attack_angle_deg)),
                 ("zdot0".into(), Value::F64(o.start.vertical_velocity_mps)),
                 ("xdot0".into(), Value::F64(o.start.forward_velocity_mps)),

@@ -646,7 +646,10 @@ pub fn gait(c: &CohortSpec, picks: &[Pick]) -> Result<Gait, RunError> {
         .iter()
         .any(|x| !x.is_finite() || *x <= 0.0)
     {
-        return Err(format!("gait is not positive: {g:?}"));
+        return Err(format!(
+            "step frequency, speed and step length must be positive: f_s = {} Hz, v = {} m/s, d_s = {} m",
+            g.step_frequency_hz, g.speed_mps, g.step_length_m
+        ));
     }
     Ok(g)
 }

@@ -251,8 +251,10 @@ impl<T: ParamValue + schemars::JsonSchema> schemars::JsonSchema for Param<T> {
             one("choice", weighted),
         ];
         if T::from_f64(0.0).is_some() {
+            forms.push(one("linspace", triple));
+        }
+        if T::from_f64(0.5).is_some() {
             forms.extend([
-                one("linspace", triple),
                 one("uniform", pair),
                 one("normal", mean_sd.clone()),
                 one(
@@ -260,10 +262,8 @@ impl<T: ParamValue + schemars::JsonSchema> schemars::JsonSchema for Param<T> {
                     serde_json::json!({ "anyOf": [mean_sd, mu_sigma] }),
                 ),
                 one("truncated_normal", truncated),
+                one("expr", serde_json::json!({ "type": "string" })),
             ]);
-        }
-        if T::from_f64(0.5).is_some() {
-            forms.push(one("expr", serde_json::json!({ "type": "string" })));
         }
         schemars::json_schema!({
             "description": "A value, a grid axis ({ grid: [...] }, { linspace: [start, stop, count] }) or a random draw per Monte Carlo sample ({ uniform: [low, high] }, { normal: { mean, sd } }, { lognormal: { mean, sd } or { mu, sigma } }, { truncated_normal: { mean, sd, min, max } }, { choice: [...] }), or an expression of other values of the run ({ expr: \"0.8 * v_exp\" })",
@@ -379,6 +379,17 @@ impl<'de, T: ParamValue> Visitor<'de> for KindVisitor<T> {
                 Ok(())
             }
         };
+        // Draws are real numbers: a whole-number key (a count) varies by grid or choice only.
+        let real = |what: &str| -> Result<(), A::Error> {
+            numeric(what)?;
+            if T::from_f64(0.5).is_none() {
+                Err(de::Error::custom(format!(
+                    "`{what}` draws real numbers but this key takes whole numbers: use grid or choice (e.g. {{ choice: [1, 2, 4] }})"
+                )))
+            } else {
+                Ok(())
+            }
+        };
         let kind = match key.as_str() {
             "grid" => {
                 let v: Vec<T> = map.next_value()?;
@@ -411,17 +422,17 @@ impl<'de, T: ParamValue> Visitor<'de> for KindVisitor<T> {
                 Kind::Grid(values)
             }
             "uniform" => {
-                numeric("uniform")?;
+                real("uniform")?;
                 let (low, high): (f64, f64) = map.next_value()?;
                 Kind::Random(Dist::Uniform { low, high })
             }
             "normal" => {
-                numeric("normal")?;
+                real("normal")?;
                 let MeanSd { mean, sd } = map.next_value()?;
                 Kind::Random(Dist::Normal { mean, sd })
             }
             "lognormal" => {
-                numeric("lognormal")?;
+                real("lognormal")?;
                 let LogNormalSpec {
                     mean,
                     sd,
@@ -455,7 +466,7 @@ impl<'de, T: ParamValue> Visitor<'de> for KindVisitor<T> {
                 Kind::Expr(text)
             }
             "truncated_normal" => {
-                numeric("truncated_normal")?;
+                real("truncated_normal")?;
                 let Truncated { mean, sd, min, max } = map.next_value()?;
                 Kind::Random(Dist::TruncatedNormal { mean, sd, min, max })
             }

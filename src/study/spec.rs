@@ -496,7 +496,7 @@ pub struct PedestrianSpec {
     /// with its own gait phase, uniform on 0–360°).
     #[serde(default)]
     pub group: Option<Param<String>>,
-    /// Entry time, s (of the first arrival, for a stream).
+    /// Entry time, s (for a stream: arrivals start after it).
     #[serde(default = "zero")]
     pub enter_at: Param<f64>,
     /// A stream of pedestrians (a crowd) instead of one entry: Poisson arrivals, each
