@@ -100,11 +100,12 @@ fn flow_keys(prefix: &str) -> Vec<String> {
                     *slot = Some(k);
                 }
             }
-            ',' => {
-                if let Some(Open::Seq(i)) = stack.last_mut() {
-                    *i += 1;
-                }
-            }
+            ',' => match stack.last_mut() {
+                Some(Open::Seq(i)) => *i += 1,
+                // The key–value pair ended: the next key is not yet known.
+                Some(Open::Map(slot)) => *slot = None,
+                None => {}
+            },
             _ => {
                 token.push(c);
                 continue;
@@ -147,6 +148,16 @@ mod tests {
             "a.1.c.1"
         );
         assert_eq!(key_path_at(TEXT, 11, 16), "scenarios.1.structure");
+        // An error at a later key of a flow map names that key, not the one before it.
+        assert_eq!(
+            key_path_at(
+                "p: [{ cohort: crowd, count: 2.5 }]
+",
+                1,
+                22
+            ),
+            "p.0.count"
+        );
         assert_eq!(key_path_at(TEXT, 9, 16), "scenarios.0.structure");
     }
 }
