@@ -51,7 +51,12 @@ fn validate(text: &str, name: &str) -> Outcome {
 /// Break BASE by replacing `from` with `to`, and check exit code 2, `file:line:col` and key.
 fn assert_error(name: &str, from: &str, to: &str, line: u32, key: &str, says: &str) {
     assert!(BASE.contains(from), "test setup: `{from}` not in BASE");
-    let o = validate(&BASE.replacen(from, to, 1), name);
+    assert_located(&BASE.replacen(from, to, 1), name, line, key, says);
+}
+
+/// Validate `text` as file `name`: exit code 2, `name:line:`, the key path and `says`.
+fn assert_located(text: &str, name: &str, line: u32, key: &str, says: &str) {
+    let o = validate(text, name);
     assert_eq!(o.code, 2, "exit code for {name}: {}", o.stderr);
     assert!(
         o.stderr.contains(&format!("{name}:{line}:")),
@@ -234,13 +239,12 @@ fn unknown_case_column() {
     let text = format!(
         "{BASE}cases:\n  columns: [cohorts.walker.weight]\n  rows:\n    - {{ label: a, values: [70] }}\n"
     );
-    let o = validate(&text, "case.yaml");
-    assert_eq!(o.code, 2, "{}", o.stderr);
-    assert!(o.stderr.contains("case.yaml:22:"), "{}", o.stderr);
-    assert!(
-        o.stderr.contains("key: cohorts.walker.weight"),
-        "{}",
-        o.stderr
+    assert_located(
+        &text,
+        "case.yaml",
+        22,
+        "cohorts.walker.weight",
+        "names no parameter of the study",
     );
 }
 
@@ -271,10 +275,7 @@ fn expressions_in_a_cycle() {
     let text = BASE
         .replacen("    mass: 75", "    mass: { expr: \"50 * speed\" }", 1)
         .replacen("    speed: 1.5", "    speed: { expr: \"mass / 50\" }", 1);
-    let o = validate(&text, "cycle.yaml");
-    assert_eq!(o.code, 2, "{}", o.stderr);
-    assert!(o.stderr.contains("cycle.yaml:12:"), "{}", o.stderr);
-    assert!(o.stderr.contains("cycle"), "{}", o.stderr);
+    assert_located(&text, "cycle.yaml", 12, "cohorts.walker.mass", "cycle");
 }
 
 #[test]
@@ -282,26 +283,23 @@ fn correlation_of_a_fixed_value() {
     let text = format!(
         "{BASE}correlations:\n  - {{ between: [cohorts.walker.mass, cohorts.walker.speed], rho: 0.5 }}\n"
     );
-    let o = validate(&text, "corr.yaml");
-    assert_eq!(o.code, 2, "{}", o.stderr);
-    assert!(o.stderr.contains("corr.yaml:22:"), "{}", o.stderr);
-    assert!(
-        o.stderr.contains("key: correlations.0.between.0"),
-        "{}",
-        o.stderr
+    assert_located(
+        &text,
+        "corr.yaml",
+        22,
+        "correlations.0.between.0",
+        "give it a distribution",
     );
-    assert!(o.stderr.contains("give it a distribution"), "{}", o.stderr);
 }
 
 #[test]
 fn random_draw_of_a_whole_number_key() {
-    let text = BASE.replacen(
+    assert_error(
+        "count.yaml",
         "pedestrians: [{ cohort: walker }]",
         "pedestrians: [{ cohort: walker, count: { uniform: [1, 4] } }]",
-        1,
+        20,
+        "scenarios.0.pedestrians.0.count",
+        "use grid or choice",
     );
-    let o = validate(&text, "count.yaml");
-    assert_eq!(o.code, 2, "{}", o.stderr);
-    assert!(o.stderr.contains("count.yaml:20:"), "{}", o.stderr);
-    assert!(o.stderr.contains("use grid or choice"), "{}", o.stderr);
 }
