@@ -774,22 +774,21 @@ fn group_members(
         }]);
     }
     let mut rng = study.group_rng(plan, entry, arrival);
-    let fs_hz = gait(c, &picks)?.step_frequency_hz;
+    // A bipedal member is delayed by its phase over one step period; a load just shifts.
+    let step_hz = bipedal
+        .then(|| gait(c, &picks).map(|g| g.step_frequency_hz))
+        .transpose()?;
     Ok((0..n)
         .map(|_| {
             let phase0_rad = match grouping {
                 Grouping::Synchronised => 0.0,
                 Grouping::RandomPhase => rng.random::<f64>() * std::f64::consts::TAU,
             };
-            let delay_s = if bipedal {
-                phase0_rad / (std::f64::consts::TAU * fs_hz)
-            } else {
-                0.0
-            };
             Member {
                 entry,
                 picks: picks.clone(),
-                enter_at_s: enter_at_s + delay_s,
+                enter_at_s: enter_at_s
+                    + step_hz.map_or(0.0, |f| phase0_rad / (std::f64::consts::TAU * f)),
                 count: 1,
                 phase0_rad,
             }
@@ -876,7 +875,7 @@ pub fn linear_pedestrian(
         },
         Some(ps) => Pacing::History(PacingHistory::new(pacing_points(&ps.value, study.dir())?)?),
     };
-    let harmonics = match c.dlf.as_ref().map(|d| &d.value) {
+    let mut harmonics = match c.dlf.as_ref().map(|d| &d.value) {
         Some(DlfSpec::Values(v)) => {
             let dlfs: Vec<f64> = v.iter().map(|p| p.get(picks)).collect();
             let mut h = Harmonic::with_default_phases(&dlfs);
@@ -906,7 +905,7 @@ pub fn linear_pedestrian(
         }
         None => return Err("no dlf".into()),
     };
-    let harmonics = Harmonic::advanced(&harmonics, member.phase0_rad);
+    Harmonic::advance(&mut harmonics, member.phase0_rad);
     let body = match &c.model.value {
         ModelSpec::MovingForce(_) => Body::Force,
         ModelSpec::Smd(s) => Body::Smd(smd_body(s, mass_kg, g.step_frequency_hz, picks)?),

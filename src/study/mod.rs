@@ -411,15 +411,8 @@ impl Study {
     /// Evaluate the scenario's expression slots into `picks`, in order.
     fn eval_exprs(&self, plan: &ScenarioPlan, picks: &mut [Pick]) {
         for e in self.exprs.iter().filter(|e| plan.exprs.contains(&e.slot)) {
-            let v = e.eval(|i| match (&self.slots[i].variation, picks[i]) {
-                (_, Pick::Num(x)) => x,
-                (
-                    Variation::Grid(c) | Variation::Case(c) | Variation::Choice(c, _),
-                    Pick::Index(k),
-                ) => match c[k] {
-                    Cell::Num(x) => x,
-                    Cell::Str(_) => f64::NAN,
-                },
+            let v = e.eval(|i| match self.cell(i, picks[i]) {
+                Some(Cell::Num(x)) => x,
                 _ => f64::NAN,
             });
             picks[e.slot] = Pick::Num(v);
@@ -502,17 +495,22 @@ impl Study {
             if !applies {
                 continue;
             }
-            let cell = match (&s.variation, run.picks[i]) {
-                (
-                    Variation::Grid(v) | Variation::Case(v) | Variation::Choice(v, _),
-                    Pick::Index(k),
-                ) => v[k].clone(),
-                (_, Pick::Num(x)) => Cell::Num(x),
-                _ => continue,
-            };
-            out.push((i, cell));
+            if let Some(cell) = self.cell(i, run.picks[i]) {
+                out.push((i, cell));
+            }
         }
         out
+    }
+
+    /// The value slot `slot` takes with `pick`: a listed value or a draw.
+    fn cell(&self, slot: usize, pick: Pick) -> Option<Cell> {
+        match (&self.slots[slot].variation, pick) {
+            (Variation::Grid(v) | Variation::Case(v) | Variation::Choice(v, _), Pick::Index(k)) => {
+                Some(v[k].clone())
+            }
+            (_, Pick::Num(x)) => Some(Cell::Num(x)),
+            _ => None,
+        }
     }
 }
 

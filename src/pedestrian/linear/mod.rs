@@ -30,17 +30,12 @@ impl Harmonic {
         if order <= 1 { 0.0 } else { FRAC_PI_2 }
     }
 
-    /// The harmonics of a load whose phase is ahead by φ0: sin(i (φ + φ0) − θ_i), i.e.
-    /// θ_i − i φ0 (a member of a group walking out of step with the others).
-    pub fn advanced(harmonics: &[Harmonic], phase0_rad: f64) -> Vec<Harmonic> {
-        harmonics
-            .iter()
-            .enumerate()
-            .map(|(i, h)| Harmonic {
-                dlf: h.dlf,
-                phase_rad: h.phase_rad - (i + 1) as f64 * phase0_rad,
-            })
-            .collect()
+    /// Advance the load's phase by φ0: sin(i (φ + φ0) − θ_i), i.e. θ_i becomes θ_i − i φ0
+    /// (a member of a group walking out of step with the others).
+    pub fn advance(harmonics: &mut [Harmonic], phase0_rad: f64) {
+        for (i, h) in harmonics.iter_mut().enumerate() {
+            h.phase_rad -= (i + 1) as f64 * phase0_rad;
+        }
     }
 
     /// Harmonics 1, 2, … with the given DLFs and the default phases of Eq. 3.
