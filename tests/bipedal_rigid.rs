@@ -6,19 +6,23 @@ use bipedal_common::*;
 use stride::metrics::gait::GaitMetrics;
 use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};
 use stride::solver::bipedal::{
-    BipedalPedestrian, GaitSettings, InitialConditions, converge_start, simulate,
+    BipedalPedestrian, GaitIntegrator, GaitSettings, InitialConditions, converge_start, simulate,
 };
 use stride::structure::Surface;
+
+/// Both schemes: every published check below holds for each.
+const INTEGRATORS: [GaitIntegrator; 2] = [GaitIntegrator::Rk4, GaitIntegrator::Ab4];
 
 fn walk(
     params: BipedalParams,
     initial: InitialConditions,
-    dt_s: f64,
+    (dt_s, integrator): (f64, GaitIntegrator),
     duration_s: f64,
 ) -> GaitMetrics {
     let settings = GaitSettings {
         dt_s,
         duration_s: Some(duration_s),
+        integrator,
         ..GaitSettings::default()
     };
     let ped = at_origin(params, initial);
@@ -30,13 +34,19 @@ fn walk(
 /// |DLF1 − target| ≤ 0.02 on ≥ 32 of 34 rows; single-foot max force within 3 % on ≥ 30 rows.
 #[test]
 fn table_a4_bm1() {
+    for integrator in INTEGRATORS {
+        table_a4_bm1_with(integrator);
+    }
+}
+
+fn table_a4_bm1_with(integrator: GaitIntegrator) {
     let rows = read_table("tableA4_ts1_calibrated.csv");
     let (mut dlf_ok, mut force_ok) = (0, 0);
     for row in &rows {
         let m = walk(
             table_a4_params(row, Dof::One),
             InitialConditions::Given,
-            1e-3,
+            (1e-3, integrator),
             20.0,
         );
         let (dlf_target, force_target) = (num(row, "target_dlf1"), num(row, "bm1_max_force_n"));
@@ -44,7 +54,7 @@ fn table_a4_bm1() {
         dlf_ok += usize::from((m.dlf[0] - dlf_target).abs() <= 0.02);
         force_ok += usize::from(force_err.abs() <= 0.03);
         println!(
-            "A.4 BM1 {:10} fs {:.3} (target {:.2})  DLF1 {:.3} (target {:.2})  max force {:6.1} N ({:+.1} %)  valid {}",
+            "{integrator:?} A.4 BM1 {:10} fs {:.3} (target {:.2})  DLF1 {:.3} (target {:.2})  max force {:6.1} N ({:+.1} %)  valid {}",
             label(row),
             m.fs_hz,
             num(row, "target_fs_hz"),
@@ -55,7 +65,7 @@ fn table_a4_bm1() {
             m.gait_valid
         );
     }
-    println!("DLF1 within 0.02: {dlf_ok}/34, max force within 3 %: {force_ok}/34");
+    println!("{integrator:?}: DLF1 within 0.02: {dlf_ok}/34, max force within 3 %: {force_ok}/34");
     assert_eq!(rows.len(), 34);
     assert!(dlf_ok >= 32, "DLF1 within 0.02 on {dlf_ok}/34 rows");
     assert!(force_ok >= 30, "max force within 3 % on {force_ok}/34 rows");
@@ -65,11 +75,17 @@ fn table_a4_bm1() {
 /// 0.02 on ≥ 29 of 34 rows. The printed E0 column is run too and reported (not asserted).
 #[test]
 fn table_a4_bm2() {
+    for integrator in INTEGRATORS {
+        table_a4_bm2_with(integrator);
+    }
+}
+
+fn table_a4_bm2_with(integrator: GaitIntegrator) {
     let rows = read_table("tableA4_ts1_calibrated.csv");
     let (mut ok, mut printed_ok, mut printed_ran) = (0, 0, 0);
     for row in &rows {
         let params = table_a4_params(row, Dof::Two);
-        let m = walk(params, InitialConditions::Given, 1e-3, 20.0);
+        let m = walk(params, InitialConditions::Given, (1e-3, integrator), 20.0);
         let (fs, dlf) = (num(row, "target_fs_hz"), num(row, "target_dlf1"));
         let hit = |m: &GaitMetrics| (m.fs_hz - fs).abs() <= 0.04 && (m.dlf[0] - dlf).abs() <= 0.02;
         ok += usize::from(hit(&m));
@@ -79,6 +95,7 @@ fn table_a4_bm2() {
         };
         let settings = GaitSettings {
             duration_s: Some(20.0),
+            integrator,
             ..GaitSettings::default()
         };
         let ped = at_origin(printed, InitialConditions::Given);
@@ -92,7 +109,7 @@ fn table_a4_bm2() {
             Err(e) => e.clone(),
         };
         println!(
-            "A.4 BM2 {:10} E0 initial {:.2} J: fs {:.3} (target {fs:.2}) DLF1 {:.3} (target {dlf:.2}) {} | printed E0 {:.2} J: {printed_text}",
+            "{integrator:?} A.4 BM2 {:10} E0 initial {:.2} J: fs {:.3} (target {fs:.2}) DLF1 {:.3} (target {dlf:.2}) {} | printed E0 {:.2} J: {printed_text}",
             label(row),
             r.pedestrians[0].start.energy_j.unwrap_or(f64::NAN),
             m.fs_hz,
@@ -102,7 +119,7 @@ fn table_a4_bm2() {
         );
     }
     println!(
-        "E0 initial: {ok}/34 rows hit; printed E0: {printed_ok}/34 hit ({printed_ran} walked)"
+        "{integrator:?} E0 initial: {ok}/34 rows hit; printed E0: {printed_ok}/34 hit ({printed_ran} walked)"
     );
     assert!(ok >= 29, "BM2 hits f_s and DLF1 on {ok}/34 rows");
 }
@@ -110,13 +127,20 @@ fn table_a4_bm2() {
 /// Table 42 set 3: DLF1 0.24 ± 0.01, converged θ0 68.78° ± 0.3°, ż0 −0.24 (MODELS.md −0.244).
 #[test]
 fn table42_set3_converged() {
+    for integrator in INTEGRATORS {
+        table42_set3_converged_with(integrator);
+    }
+}
+
+fn table42_set3_converged_with(integrator: GaitIntegrator) {
     let settings = GaitSettings {
         duration_s: Some(20.0),
+        integrator,
         ..GaitSettings::default()
     };
     let start = converge_start(&table42_set3(FootPlacement::FixedStepLength), &settings)
         .expect("converges");
-    println!("Table 42 set 3 converged start: {start:?}");
+    println!("{integrator:?} Table 42 set 3 converged start: {start:?}");
     assert!(
         (start.attack_angle_deg - 68.78).abs() <= 0.3,
         "θ0 {}",
@@ -130,11 +154,11 @@ fn table42_set3_converged() {
     let m = walk(
         table42_set3(FootPlacement::FixedStepLength),
         InitialConditions::Converged,
-        1e-3,
+        (1e-3, integrator),
         20.0,
     );
     println!(
-        "Table 42 set 3: fs {:.3} v {:.3} DLF1 {:.3}",
+        "{integrator:?} Table 42 set 3: fs {:.3} v {:.3} DLF1 {:.3}",
         m.fs_hz, m.v_mps, m.dlf[0]
     );
     assert!((m.dlf[0] - 0.24).abs() <= 0.01, "DLF1 {}", m.dlf[0]);
@@ -146,28 +170,35 @@ fn table42_set3_converged() {
 #[test]
 fn dlf1_time_step_converged() {
     let rows = read_table("tableA4_ts1_calibrated.csv");
-    for row in [&rows[0], &rows[8], &rows[24]] {
+    for (row, integrator) in [&rows[0], &rows[8], &rows[24]]
+        .into_iter()
+        .flat_map(|r| INTEGRATORS.map(|i| (r, i)))
+    {
         for dof in [Dof::One, Dof::Two] {
             let coarse = walk(
                 table_a4_params(row, dof),
                 InitialConditions::Given,
-                1e-3,
+                (1e-3, integrator),
                 15.0,
             );
             let fine = walk(
                 table_a4_params(row, dof),
                 InitialConditions::Given,
-                1e-4,
+                (1e-4, integrator),
                 15.0,
             );
             let d = (coarse.dlf[0] - fine.dlf[0]).abs();
             println!(
-                "{} {dof:?}: DLF1 {:.5} (dt 1e-3) vs {:.5} (dt 1e-4), Δ {d:.1e}",
+                "{integrator:?} {} {dof:?}: DLF1 {:.5} (dt 1e-3) vs {:.5} (dt 1e-4), Δ {d:.1e}",
                 label(row),
                 coarse.dlf[0],
                 fine.dlf[0]
             );
-            assert!(d < 0.005, "{} {dof:?}: ΔDLF1 {d}", label(row));
+            assert!(
+                d < 0.005,
+                "{integrator:?} {} {dof:?}: ΔDLF1 {d}",
+                label(row)
+            );
         }
     }
 }
@@ -178,7 +209,10 @@ fn dlf1_time_step_converged() {
 #[test]
 fn undamped_energy_balance() {
     let rows = read_table("tableA4_ts1_calibrated.csv");
-    for dof in [Dof::Two, Dof::One] {
+    let cases = INTEGRATORS
+        .into_iter()
+        .flat_map(|i| [(Dof::Two, i), (Dof::One, i)]);
+    for (dof, integrator) in cases {
         let params = BipedalParams {
             damping_ratio: 0.0,
             // E0 far below E: the control force never acts.
@@ -188,6 +222,7 @@ fn undamped_energy_balance() {
         let settings = GaitSettings {
             dt_s: 1e-4,
             duration_s: Some(5.5),
+            integrator,
             ..GaitSettings::default()
         };
         let ped = at_origin(params, InitialConditions::Given);
@@ -213,11 +248,14 @@ fn undamped_energy_balance() {
         let balance = spread(&mut e.iter().zip(w).map(|(e, w)| e - w));
         let raw = spread(&mut e.iter().copied());
         println!(
-            "{dof:?}: {steps} TDs, (E − W) spread {balance:.2e}, E spread {raw:.2e} (relative)"
+            "{integrator:?} {dof:?}: {steps} TDs, (E − W) spread {balance:.2e}, E spread {raw:.2e} (relative)"
         );
-        assert!(balance < 1e-6, "{dof:?}: E − W varies by {balance:e}");
+        assert!(
+            balance < 1e-6,
+            "{integrator:?} {dof:?}: E − W varies by {balance:e}"
+        );
         if dof == Dof::Two {
-            assert!(raw < 1e-6, "BM2 Eq. 30 varies by {raw:e}");
+            assert!(raw < 1e-6, "{integrator:?} BM2 Eq. 30 varies by {raw:e}");
         } else {
             assert!(
                 raw > 1e-3,
@@ -260,9 +298,16 @@ fn unstable_gait_is_a_status() {
 /// converged start, a walk that fails, and with or without recorded series.
 #[test]
 fn lone_walker_matches_generic_path() {
+    for integrator in INTEGRATORS {
+        lone_walker_matches_generic_path_with(integrator);
+    }
+}
+
+fn lone_walker_matches_generic_path_with(integrator: GaitIntegrator) {
     let rows = read_table("tableA4_ts1_calibrated.csv");
     let settings = GaitSettings {
         duration_s: Some(12.0),
+        integrator,
         ..GaitSettings::default()
     };
     let unstable = BipedalParams {
@@ -300,7 +345,7 @@ fn lone_walker_matches_generic_path() {
             let r = simulate(&Surface::Rigid, &[lone], &settings, record).expect("valid run");
             assert_eq!(
                 r.pedestrians[0], reference,
-                "{params:?} {initial:?}, record {record}"
+                "{integrator:?} {params:?} {initial:?}, record {record}"
             );
         }
     }

@@ -3,33 +3,14 @@
 
 mod bipedal_common;
 
-use bipedal_common::{at_origin, table42_set3};
+use bipedal_common::{aberfeldy, at_origin, table40_set1, table42_set3};
 
 use stride::metrics::gait::GaitMetrics;
 use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};
 use stride::solver::bipedal::{
     BipedalPedestrian, GaitResponse, GaitSettings, InitialConditions, converge_start, simulate,
 };
-use stride::structure::{
-    Mode, ModeShape, ResponsePoint, ShapeExpr, SineMotion, Structure, Surface,
-};
-
-/// Table 40 set 1 (TS1 slow crossing 8, BM1), d_s = v / f_s.
-fn table40_set1(foot_placement: FootPlacement) -> BipedalParams {
-    BipedalParams {
-        mass_kg: bipedal_common::TS1_MASS_KG,
-        dof: Dof::One,
-        rest_length_m: 1.16,
-        leg_stiffness_n_per_m: 18_660.0,
-        damping_ratio: 0.127,
-        attack_angle_deg: 72.1,
-        vertical_velocity_mps: -0.203,
-        forward_velocity_mps: 0.93,
-        step_length_m: 0.93 / 1.61,
-        energy: Energy::Initial,
-        foot_placement,
-    }
-}
+use stride::structure::{SineMotion, Surface};
 
 /// Table 40 set 2 (BM2, printed E0 828.13 J is replaced by the initial energy, MODELS.md).
 fn table40_set2(foot_placement: FootPlacement) -> BipedalParams {
@@ -175,25 +156,6 @@ fn bm2_on_platform_report() {
             }
         }
     }
-}
-
-/// Aberfeldy first mode (Table 18), shape Eq. 44, response at mid-span (31.5 m).
-fn aberfeldy() -> Surface {
-    let shape =
-        ShapeExpr::parse("0.11867 - 1845.64/(4*pi*(x-31.881)^2 + 513.413*pi)").expect("Eq. 44");
-    Surface::Modal(Structure {
-        length_m: 63.0,
-        modes: vec![Mode {
-            mass_kg: 2547.0,
-            frequency_hz: 1.59,
-            damping_ratio: 0.0084,
-            shape: ModeShape::Expr(shape),
-        }],
-        points: vec![ResponsePoint {
-            name: "midspan".to_string(),
-            x_m: 31.5,
-        }],
-    })
 }
 
 fn cross(params: BipedalParams) -> (GaitResponse, f64) {

@@ -303,3 +303,33 @@ fn random_draw_of_a_whole_number_key() {
         "use grid or choice",
     );
 }
+
+#[test]
+fn integrator_for_another_model() {
+    assert_error(
+        "ab4.yaml",
+        "solver: { dt: 0.001 }",
+        "solver: { dt: 0.001, integrator: ab4 }",
+        3,
+        "solver.integrator",
+        "integrator `ab4` does not apply to the moving-force and SMD pedestrians of scenario `cross`",
+    );
+    let bipedal = BASE
+        .replacen(
+            "solver: { dt: 0.001 }",
+            "solver: { dt: 0.001, integrator: exact }",
+            1,
+        )
+        .replacen(
+            "    model: { moving_force: {} }\n    dlf: [0.4]",
+            "    model: { bipedal: { dof: 1, law: ruiz-2022 } }",
+            1,
+        );
+    assert_located(
+        &bipedal,
+        "exact.yaml",
+        3,
+        "solver.integrator",
+        "integrator `exact` does not apply to the bipedal pedestrians of scenario `cross`",
+    );
+}

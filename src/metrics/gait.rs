@@ -168,9 +168,10 @@ pub fn gait_metrics(trace: &GaitTrace<'_>) -> Result<GaitMetrics, String> {
 /// Harmonics summed by [`fourier_amplitudes`].
 const HARMONICS: usize = 4;
 
-/// Phasor chains of the grid sum: each advances by `CHAINS`·dt over every `CHAINS`-th sample
-/// (the rotation error grows with the number of rotations of a chain).
-const CHAINS: usize = 4;
+/// Samples per block of the grid sum: a block is summed against a table of exact phasors and
+/// then turned by its own phasor, which follows from block to block by rotation (a rotation
+/// per block, not per sample: less work, and less rounding carried along).
+const BLOCK: usize = 64;
 
 /// e^{iω_k τ} for the harmonics k = 1..4 as (cos, sin) lanes.
 #[derive(Clone, Copy)]
@@ -220,18 +221,20 @@ impl Sums {
         }
     }
 
-    fn merge(&mut self, other: &Sums) {
+    /// Add w·(block sums)·e^{iω_k τ} for a block's sums `block` and its phasors `p`.
+    #[inline]
+    fn add_turned(&mut self, weight: f64, block: &Sums, p: &Phasors) {
         for k in 0..HARMONICS {
-            self.cos[k] += other.cos[k];
-            self.sin[k] += other.sin[k];
+            let (c, s) = (block.cos[k], block.sin[k]);
+            self.cos[k] += weight * (c * p.cos[k] - s * p.sin[k]);
+            self.sin[k] += weight * (s * p.cos[k] + c * p.sin[k]);
         }
     }
 }
 
 /// |(2/T) ∫ F(t) e^{−i 2π h f t} dt| for h = 1..4 over [a, b], F linear between samples
 /// (trapezoidal rule on the samples inside the window plus the interpolated ends a and b).
-/// Interior samples carry weight dt; their phasors follow exact values at the first samples by
-/// rotation, in [`CHAINS`] chains.
+/// Interior samples carry weight dt and are summed in blocks of [`BLOCK`].
 fn fourier_amplitudes(trace: &GaitTrace<'_>, a: f64, b: f64, f: f64) -> [f64; HARMONICS] {
     let samples = trace.grf_total_n;
     let dt = trace.dt_s;
@@ -265,19 +268,18 @@ fn fourier_amplitudes(trace: &GaitTrace<'_>, a: f64, b: f64, f: f64) -> [f64; HA
     sums.add(0.5 * (h_first - dt) * samples[first], &p_first);
     sums.add(0.5 * (h_last - dt) * samples[last], &p_last);
     sums.add(0.5 * h_last * fb, &pb);
-    // Interior: dt Σ F_i e^{iω(t_i − a)} over first..=last, chain j summing every CHAINS-th
-    // sample from first + j. The chains run one after the other, each with its phasors and
-    // sums in registers.
-    let advance = Phasors::at(omega, CHAINS as f64 * dt);
-    let grid = &samples[first..=last];
-    for j in 0..CHAINS.min(grid.len()) {
-        let mut chain = Phasors::at(omega, grid_t(first + j) - a);
+    // Interior: dt Σ F_i e^{iω(t_i − a)} over first..=last, block by block:
+    // e^{iω(t_b − a)} Σ_j F_{b+j} e^{iω j dt}.
+    let table: [Phasors; BLOCK] = std::array::from_fn(|j| Phasors::at(omega, j as f64 * dt));
+    let advance = Phasors::at(omega, BLOCK as f64 * dt);
+    let mut turn = Phasors::at(omega, grid_t(first) - a);
+    for block in samples[first..=last].chunks(BLOCK) {
         let mut partial = Sums::default();
-        for &y in grid[j..].iter().step_by(CHAINS) {
-            partial.add(dt * y, &chain);
-            chain.rotate(&advance);
+        for (&y, p) in block.iter().zip(&table) {
+            partial.add(y, p);
         }
-        sums.merge(&partial);
+        sums.add_turned(dt, &partial, &turn);
+        turn.rotate(&advance);
     }
     magnitudes(&sums, a, b)
 }

@@ -7,7 +7,7 @@ use crate::metrics::structural::{PointMetrics, UkNaFactors, point_metrics, respo
 use crate::output::{ColumnType, Row, Schema, Value};
 use crate::pedestrian::bipedal::Dof;
 use crate::pedestrian::linear::Body;
-use crate::solver::bipedal::{self, EventKind, GaitEvent, GaitSettings};
+use crate::solver::bipedal::{self, EventKind, GaitEvent, GaitIntegrator, GaitSettings};
 use crate::solver::modal::{self, Integrator, SolverSettings};
 use crate::structure::Surface;
 use crate::study::build;
@@ -283,7 +283,11 @@ fn solve(
     let integrator = match study.spec.solver.integrator.get(picks).as_str() {
         "rk4" => Integrator::Rk4,
         "exact" => Integrator::Exact,
-        other => return Err(format!("unknown integrator `{other}` (known: rk4, exact)")),
+        other => {
+            return Err(format!(
+                "integrator `{other}` does not apply to MF/SMD runs (rk4 or exact)"
+            ));
+        }
     };
     let settings = SolverSettings {
         dt_s: study.spec.solver.dt.get(picks),
@@ -354,8 +358,18 @@ fn solve_bipedal(
     for w in &warnings {
         tracing::warn!(run = %plan.id_hex(), "{w}");
     }
+    let integrator = match study.spec.solver.integrator.get(picks).as_str() {
+        "rk4" => GaitIntegrator::Rk4,
+        "ab4" => GaitIntegrator::Ab4,
+        other => {
+            return Err(format!(
+                "integrator `{other}` does not apply to bipedal runs (rk4 or ab4)"
+            ));
+        }
+    };
     let settings = GaitSettings {
         dt_s: study.spec.solver.dt.get(picks),
+        integrator,
         duration_s: scenario.duration.as_ref().map(|d| d.get(picks)),
         tail_s: scenario.tail.as_ref().map_or(0.0, |t| t.get(picks)),
         transient_s: scenario

@@ -252,7 +252,7 @@ fn known_names(segments: &[&str]) -> Option<Vec<&'static str>> {
     let last = *segments.last()?;
     let within = |s: &str| segments.contains(&s);
     Some(match last {
-        "integrator" => vec!["rk4", "exact"],
+        "integrator" => vec!["rk4", "exact", "ab4"],
         "parameters" if within("smd") => SmdLaw::NAMES.to_vec(),
         "law" if within("dlf") => DlfLaw::ALL.map(DlfLaw::name).to_vec(),
         "law" if within("bipedal") => vec!["ruiz-2021", "ruiz-2022", "ruiz-2023", "lin-2023"],
@@ -326,6 +326,7 @@ fn check_references(study: &Study) -> Result<(), StudyError> {
                 )
                 .help("split them into two scenarios"));
         }
+        check_integrator(study, &s.name.value, bipedal != 0)?;
         if structure.surface.is_some() {
             if bipedal == 0 {
                 return Err(study
@@ -400,6 +401,29 @@ fn check_references(study: &Study) -> Result<(), StudyError> {
                 "an expectation needs `rel_tol` or `abs_tol`",
             ));
         }
+    }
+    Ok(())
+}
+
+/// The integrators of `solver.integrator` that a scenario's pedestrians can use: `exact` is
+/// for the linear MF/SMD system, `ab4` for bipedal gaits.
+fn check_integrator(study: &Study, scenario: &str, bipedal: bool) -> Result<(), StudyError> {
+    let (kind, allowed, other) = if bipedal {
+        ("bipedal", ["rk4", "ab4"], "exact")
+    } else {
+        ("moving-force and SMD", ["rk4", "exact"], "ab4")
+    };
+    let integrator = &study.spec.solver.integrator;
+    if integrator.listed_values().iter().any(|n| *n == other) {
+        return Err(study
+            .error(
+                integrator.loc,
+                "solver.integrator",
+                format!(
+                    "integrator `{other}` does not apply to the {kind} pedestrians of scenario `{scenario}`"
+                ),
+            )
+            .help(format!("{kind} runs take {}", allowed.join(" or "))));
     }
     Ok(())
 }

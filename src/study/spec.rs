@@ -63,7 +63,8 @@ pub struct SolverSpec {
     /// Time step, s.
     #[serde(default = "default_dt")]
     pub dt: Param<f64>,
-    /// `rk4` (default) or `exact` (exact oscillator propagators, MF/SMD runs).
+    /// `rk4` (default, every model); `exact` (exact oscillator propagators, MF/SMD runs) or
+    /// `ab4` (Adams–Bashforth 4 between gait events, RK4 across them; bipedal runs).
     #[serde(default = "default_integrator")]
     pub integrator: Param<String>,
 }

@@ -4,6 +4,7 @@
 use std::collections::HashMap;
 use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};
 use stride::solver::bipedal::{BipedalPedestrian, InitialConditions};
+use stride::structure::{Mode, ModeShape, ResponsePoint, ShapeExpr, Structure, Surface};
 
 /// Path of a reference CSV beside the crate (`../shared/reference/`).
 pub fn reference(name: &str) -> String {
@@ -93,4 +94,40 @@ pub fn at_origin(params: BipedalParams, initial: InitialConditions) -> BipedalPe
         entry_time_s: 0.0,
         initial,
     }
+}
+
+/// Table 40 set 1 (TS1 slow crossing 8, BM1), d_s = v / f_s.
+pub fn table40_set1(foot_placement: FootPlacement) -> BipedalParams {
+    BipedalParams {
+        mass_kg: TS1_MASS_KG,
+        dof: Dof::One,
+        rest_length_m: 1.16,
+        leg_stiffness_n_per_m: 18_660.0,
+        damping_ratio: 0.127,
+        attack_angle_deg: 72.1,
+        vertical_velocity_mps: -0.203,
+        forward_velocity_mps: 0.93,
+        step_length_m: 0.93 / 1.61,
+        energy: Energy::Initial,
+        foot_placement,
+    }
+}
+
+/// Aberfeldy first mode (Table 18), shape Eq. 44, response at mid-span (31.5 m).
+pub fn aberfeldy() -> Surface {
+    let shape =
+        ShapeExpr::parse("0.11867 - 1845.64/(4*pi*(x-31.881)^2 + 513.413*pi)").expect("Eq. 44");
+    Surface::Modal(Structure {
+        length_m: 63.0,
+        modes: vec![Mode {
+            mass_kg: 2547.0,
+            frequency_hz: 1.59,
+            damping_ratio: 0.0084,
+            shape: ModeShape::Expr(shape),
+        }],
+        points: vec![ResponsePoint {
+            name: "midspan".to_string(),
+            x_m: 31.5,
+        }],
+    })
 }

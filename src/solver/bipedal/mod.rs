@@ -3,10 +3,11 @@
 //!
 //! The state (modal coordinates, then per pedestrian x, z, ẋ, ż and the work W of the BM1 speed
 //! constraint or of the BM2 control force, integrated only when time series are recorded) is
-//! advanced by classic RK4 at a fixed dt. Toe-off and touch-down are located inside the step
-//! (regula falsi on RK4 sub-steps), so samples stay on the uniform grid t_n = n·dt while the
-//! feet change exactly at the events. A lone pedestrian on rigid ground or a platform is
-//! stepped between its events by a kernel of its own, with the same stage code.
+//! advanced at a fixed dt by classic RK4 or, on request, by Adams–Bashforth 4 between events
+//! ([`GaitIntegrator`]). Toe-off and touch-down are located inside the step (regula falsi on
+//! RK4 sub-steps), so samples stay on the uniform grid t_n = n·dt while the feet change exactly
+//! at the events. A lone pedestrian on rigid ground or a platform is stepped between its events
+//! by a kernel of its own, with the same stage code.
 
 mod converge;
 mod ground;
@@ -33,6 +34,23 @@ pub struct GaitSettings {
     pub transient_s: f64,
     /// Criteria for [`InitialConditions::Converged`].
     pub convergence: Convergence,
+    /// Scheme between events.
+    pub integrator: GaitIntegrator,
+}
+
+/// The time-stepping scheme of a gait.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum GaitIntegrator {
+    /// Classic RK4, four derivative evaluations a step: the thesis' scheme (Section 3.4).
+    #[default]
+    Rk4,
+    /// Adams–Bashforth 4 between events, one evaluation a step from the rates of the last four
+    /// samples. A step that holds an event, and the three steps after a start or an event
+    /// (whose rates are not yet on one smooth stretch), are RK4 steps. The held BM2 control
+    /// force enters each step exactly (Δẋ = a h, Δx = a h²/2). Stable for ω·dt below ≈ 0.43
+    /// on an undamped leg or mode (≈ 0.3 for pure decay), against ≈ 2.8 for RK4: ample at the
+    /// tables' dt ≤ 1e-3 s, where the legs have ω·dt ≈ 0.02–0.03.
+    Ab4,
 }
 
 impl Default for GaitSettings {
@@ -43,6 +61,7 @@ impl Default for GaitSettings {
             tail_s: 0.0,
             transient_s: DEFAULT_TRANSIENT_S,
             convergence: Convergence::default(),
+            integrator: GaitIntegrator::Rk4,
         }
     }
 }

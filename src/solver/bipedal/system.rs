@@ -1,10 +1,10 @@
-//! The coupled pedestrian–surface system, its RK4 step with located events, and the run loop,
-//! monomorphised per [`Ground`] kind.
+//! The coupled pedestrian–surface system, its RK4 or Adams–Bashforth 4 step with located
+//! events, and the run loop, monomorphised per [`Ground`] kind.
 
 use super::ground::{Ground, Modal, Platform, Rigid};
 use super::{
-    BipedalPedestrian, EventKind, Foot, GaitEvent, GaitResponse, GaitSettings, PedestrianOutcome,
-    StartState,
+    BipedalPedestrian, EventKind, Foot, GaitEvent, GaitIntegrator, GaitResponse, GaitSettings,
+    PedestrianOutcome, StartState,
 };
 use crate::metrics::Series;
 use crate::metrics::gait::{GaitStatus, GaitTrace, StepRecord, gait_metrics};
@@ -51,6 +51,28 @@ impl State {
         }
         for ((o, yi), ki) in self.peds.iter_mut().zip(&y.peds).zip(&k.peds) {
             *o = axpy(yi, h, ki);
+        }
+    }
+
+    /// self = y + Σ b_j f_j, the Adams–Bashforth 4 step with weights `b` (see [`ab4_weights`])
+    /// and the rates `f` at samples n, n − 1, n − 2, n − 3.
+    fn set_ab4(&mut self, y: &State, b: &[f64; 4], f: [&State; 4]) {
+        let [f0, f1, f2, f3] = f;
+        for (i, o) in self.modes.iter_mut().enumerate() {
+            *o = ab4_combine(
+                y.modes[i],
+                b,
+                [f0.modes[i], f1.modes[i], f2.modes[i], f3.modes[i]],
+            );
+        }
+        for (p, o) in self.peds.iter_mut().enumerate() {
+            *o = std::array::from_fn(|j| {
+                ab4_combine(
+                    y.peds[p][j],
+                    b,
+                    [f0.peds[p][j], f1.peds[p][j], f2.peds[p][j], f3.peds[p][j]],
+                )
+            });
         }
     }
 
@@ -167,6 +189,15 @@ impl Model {
         self.held(
             y,
             std::array::from_fn(|j| rk4_combine(y[j], sixth, [k1[j], k2[j], k3[j], k4[j]])),
+        )
+    }
+
+    /// y + Σ b_j f_j (Adams–Bashforth 4, rates at samples n … n − 3).
+    #[inline(always)]
+    fn ab4(self, y: &PedState, b: &[f64; 4], [f0, f1, f2, f3]: [&PedState; 4]) -> PedState {
+        self.held(
+            y,
+            std::array::from_fn(|j| ab4_combine(y[j], b, [f0[j], f1[j], f2[j], f3[j]])),
         )
     }
 
@@ -367,6 +398,29 @@ impl<S> Walker<S> {
             (0.0, -fx * xd)
         };
         [xd, s[3], xdd, zdd, if m.work { wd } else { 0.0 }]
+    }
+
+    /// `next`, a step of length h from `s` without the control force, with the held BM2
+    /// control force `f_ctrl` added exactly: a constant force gives Δẋ = a h and Δx = a h²/2
+    /// on top, and does the work f_ctrl·Δx.
+    #[inline(always)]
+    fn with_control(
+        &self,
+        m: Model,
+        s: &PedState,
+        mut next: PedState,
+        f_ctrl: f64,
+        h: f64,
+    ) -> PedState {
+        if m.two && f_ctrl != 0.0 {
+            let a = f_ctrl * self.inv_mass;
+            next[2] += a * h;
+            next[0] += 0.5 * a * h * h;
+            if m.work {
+                next[4] += f_ctrl * (next[0] - s[0]);
+            }
+        }
+        next
     }
 
     /// Load the modes with the reactions of the feet (Eq. 43).
@@ -605,6 +659,49 @@ fn axpy(y: &PedState, h: f64, k: &PedState) -> PedState {
     std::array::from_fn(|j| y[j] + h * k[j])
 }
 
+/// Adams–Bashforth 4 weights h/24 · (55, −59, 37, −9) for the rates at n, n − 1, n − 2, n − 3.
+fn ab4_weights(h: f64) -> [f64; 4] {
+    let u = h / 24.0;
+    [55.0 * u, -59.0 * u, 37.0 * u, -9.0 * u]
+}
+
+/// y + Σ b_j f_j for one entry, the older rates summed first: the newest rate f0 is then one
+/// multiply-add from the result.
+#[inline(always)]
+fn ab4_combine(y: f64, b: &[f64; 4], [f0, f1, f2, f3]: [f64; 4]) -> f64 {
+    (y + (b[3] * f3 + b[2] * f2 + b[1] * f1)) + b[0] * f0
+}
+
+/// Adams–Bashforth 4 bookkeeping of a run: the control-free rates at the current sample and
+/// at the three before it, of which `filled` lie on the current event-free stretch.
+struct Multistep {
+    weights: [f64; 4],
+    now: State,
+    past: [State; 3],
+    filled: usize,
+}
+
+impl Multistep {
+    /// All four rates are on one smooth stretch: the next step may be an AB4 step.
+    fn ready(&self) -> bool {
+        self.filled == 3
+    }
+
+    /// After an event-free step: the current rates become the newest past ones.
+    fn advance(&mut self) {
+        let [p0, p1, p2] = &mut self.past;
+        std::mem::swap(p2, p1);
+        std::mem::swap(p1, p0);
+        std::mem::swap(p0, &mut self.now);
+        self.filled = (self.filled + 1).min(3);
+    }
+
+    /// After an event, an activation or a stop: the past rates belong to another stretch.
+    fn restart(&mut self) {
+        self.filled = 0;
+    }
+}
+
 /// y + h/6 (k1 + 2 (k2 + k3) + k4) for one entry.
 #[inline(always)]
 fn rk4_combine(y: f64, sixth: f64, [a, b, c, d]: [f64; 4]) -> f64 {
@@ -740,8 +837,10 @@ impl<Gr: Ground> Pass<'_, Gr> {
 }
 
 /// A lone walker between the samples of [`quiet_run`]: sample n at time t, the ground's frame
-/// and the state there; the control force and k1 once the sample is prepared; the
-/// current step's largest leg GRF and smallest axial force so far.
+/// and the state there; the control force, k1 and the control-free rate `now` once the sample
+/// is prepared; for Adams–Bashforth 4 the control-free rates of the three samples before, of
+/// which `filled` are on the current stretch (as in [`Multistep`]); the current step's largest
+/// leg GRF and smallest axial force so far.
 #[derive(Clone, Copy)]
 struct Quiet<F> {
     n: usize,
@@ -750,6 +849,9 @@ struct Quiet<F> {
     s: PedState,
     f_ctrl: f64,
     k1: PedState,
+    now: PedState,
+    past: [PedState; 3],
+    filled: usize,
     max_grf: f64,
     min_axial: f64,
 }
@@ -763,22 +865,24 @@ enum QuietStop {
     Changed,
 }
 
-/// How far [`quiet_run`] may go: the end sample, the time step, whether samples are recorded.
+/// How far [`quiet_run`] may go: the end sample, the time step, whether samples are recorded;
+/// the Adams–Bashforth 4 weights when that is the scheme.
 #[derive(Clone, Copy)]
 struct QuietRun {
     end_n: Option<usize>,
     dt: f64,
     record: bool,
+    ab4: Option<[f64; 4]>,
 }
 
-/// Samples and steps of a lone walker on a ground without modes (BM2 when `TWO`) for as long
-/// as the walker itself does not change: the control force, k1, the GRF sample (into `grf`
-/// when recording), the RK4 step, the event test on the legs of the next sample (its
-/// trailing-leg length is the toe-off test), the foot-passed and status tests. The walker is
-/// only read, so its parameters and feet stay in registers; W is not integrated (no series).
-/// Single and double support get code of their own.
+/// Samples and steps of a lone walker on a ground without modes (BM2 when `TWO`, with
+/// Adams–Bashforth 4 when `AB4`) for as long as the walker itself does not change: the control
+/// force, k1, the GRF sample (into `grf` when recording), the step, the event test on the legs
+/// of the next sample (its trailing-leg length is the toe-off test), the foot-passed and status
+/// tests. The walker is only read, so its parameters and feet stay in registers; W is not
+/// integrated (no series). Single and double support get code of their own.
 #[inline(never)]
-fn quiet_run<Gr: Ground, const TWO: bool>(
+fn quiet_run<Gr: Ground, const TWO: bool, const AB4: bool>(
     g: &Gr,
     w: &Walker<Gr::Spot>,
     grf: &mut Vec<f64>,
@@ -786,14 +890,14 @@ fn quiet_run<Gr: Ground, const TWO: bool>(
     run: QuietRun,
 ) -> QuietStop {
     match &w.trail {
-        Some(t) => quiet_loop::<Gr, TWO>(g, w, Some(t), grf, q, run),
-        None => quiet_loop::<Gr, TWO>(g, w, None, grf, q, run),
+        Some(t) => quiet_loop::<Gr, TWO, AB4>(g, w, Some(t), grf, q, run),
+        None => quiet_loop::<Gr, TWO, AB4>(g, w, None, grf, q, run),
     }
 }
 
 /// [`quiet_run`] with the walker's trailing foot `trail`.
 #[inline(always)]
-fn quiet_loop<Gr: Ground, const TWO: bool>(
+fn quiet_loop<Gr: Ground, const TWO: bool, const AB4: bool>(
     g: &Gr,
     w: &Walker<Gr::Spot>,
     trail: Option<&Trail<Gr::Spot>>,
@@ -801,7 +905,13 @@ fn quiet_loop<Gr: Ground, const TWO: bool>(
     q: &mut Quiet<Gr::Frame>,
     run: QuietRun,
 ) -> QuietStop {
-    let QuietRun { end_n, dt, record } = run;
+    let QuietRun {
+        end_n,
+        dt,
+        record,
+        ab4,
+    } = run;
+    let b = ab4.unwrap_or_default();
     let m = Model {
         two: TWO,
         work: false,
@@ -812,11 +922,14 @@ fn quiet_loop<Gr: Ground, const TWO: bool>(
         mut t,
         mut frame,
         mut s,
+        mut past,
+        mut filled,
         mut max_grf,
         mut min_axial,
         ..
     } = *q;
-    // Sample n from the legs there: the control force, k1 and the gait records.
+    // Sample n from the legs there: the control force, k1, the control-free rate and the gait
+    // records.
     let mut prepare = |n: usize, s: &PedState, legs: &Legs| {
         let f_ctrl = if TWO {
             w.control_force(s, &legs.lengths(w.p.rest_length_m), dt)
@@ -829,24 +942,39 @@ fn quiet_loop<Gr: Ground, const TWO: bool>(
             }
             legs.extremes(&mut max_grf, &mut min_axial);
         }
-        (f_ctrl, w.rate_as(m, s, legs, f_ctrl))
+        let k1 = w.rate_as(m, s, legs, f_ctrl);
+        let now = if AB4 && TWO {
+            w.rate_as(m, s, legs, 0.0)
+        } else {
+            k1
+        };
+        (f_ctrl, k1, now)
     };
     let legs_at = |frame, s: &PedState| w.legs_on(trail, g, frame, &[], s);
     // n as f64, counted in floating point (exact up to 2^53).
     let mut n_f = n as f64;
-    let (mut f_ctrl, mut k1) = prepare(n, &s, &legs_at(frame, &s));
+    let (mut f_ctrl, mut k1, mut now) = prepare(n, &s, &legs_at(frame, &s));
     let stop = loop {
         if end_n.is_some_and(|e| n >= e) {
             break QuietStop::Pending;
         }
         let (mid, end) = g.stage_frames(frame, t, dt);
-        let st = Stage { m, f_ctrl, trail };
-        let next = w.rk4_uncoupled(st, g, (mid, end), &s, &k1, dt);
+        let next = if AB4 && filled == 3 {
+            let [p0, p1, p2] = &past;
+            w.with_control(m, &s, m.ab4(&s, &b, [&now, p0, p1, p2]), f_ctrl, dt)
+        } else {
+            let st = Stage { m, f_ctrl, trail };
+            w.rk4_uncoupled(st, g, (mid, end), &s, &k1, dt)
+        };
         let mut legs = legs_at(end, &next);
         if w.event_value(g, end, &next, &[], Some(&legs))
             .is_some_and(|v| v >= 0.0)
         {
             break QuietStop::Pending;
+        }
+        if AB4 {
+            past = [now, past[0], past[1]];
+            filled = (filled + 1).min(3);
         }
         n += 1;
         n_f += 1.0;
@@ -860,7 +988,7 @@ fn quiet_loop<Gr: Ground, const TWO: bool>(
         if (!w.passed && s[0] >= w.lead.x_m) || !w.status_at(g, frame, &s, &[], t).is_walking() {
             break QuietStop::Changed;
         }
-        (f_ctrl, k1) = prepare(n, &s, &legs);
+        (f_ctrl, k1, now) = prepare(n, &s, &legs);
     };
     *q = Quiet {
         n,
@@ -869,6 +997,9 @@ fn quiet_loop<Gr: Ground, const TWO: bool>(
         s,
         f_ctrl,
         k1,
+        now,
+        past,
+        filled,
         max_grf,
         min_axial,
     };
@@ -946,6 +1077,8 @@ pub(super) struct Run<Gr: Ground> {
     events: Vec<GaitEvent>,
     legs: Vec<Legs>,
     scratch: Scratch,
+    /// Rates for Adams–Bashforth 4 (`None`: RK4 throughout).
+    multistep: Option<Multistep>,
     recorder: Option<Recorder>,
 }
 
@@ -1001,6 +1134,12 @@ impl<Gr: Ground> Run<Gr> {
                 trial: buf(),
                 next: buf(),
             },
+            multistep: (settings.integrator == GaitIntegrator::Ab4).then(|| Multistep {
+                weights: ab4_weights(dt),
+                now: buf(),
+                past: [buf(), buf(), buf()],
+                filled: 0,
+            }),
         }
     }
 
@@ -1010,6 +1149,9 @@ impl<Gr: Ground> Run<Gr> {
         for (wi, w) in self.walkers.iter_mut().enumerate() {
             if w.entry_step != self.n || w.active || w.done {
                 continue;
+            }
+            if let Some(ms) = &mut self.multistep {
+                ms.restart();
             }
             let st = w.start;
             let lp = w.p.rest_length_m;
@@ -1100,8 +1242,10 @@ impl<Gr: Ground> Run<Gr> {
         }
     }
 
-    /// k1 = f(t_n, y_n) into the scratch buffer, with the per-walker samples when asked.
+    /// k1 = f(t_n, y_n) into the scratch buffer, with the per-walker samples when asked (and
+    /// always for Adams–Bashforth 4, whose control-free rates are taken from them).
     fn first_stage(&mut self, with_legs: bool) {
+        let with_legs = with_legs || self.multistep.is_some();
         derivative(
             &self.ground,
             &self.walkers,
@@ -1110,11 +1254,53 @@ impl<Gr: Ground> Run<Gr> {
             &mut self.scratch.k1,
             with_legs.then_some(&mut self.legs[..]),
         );
+        if let Some(ms) = &mut self.multistep {
+            ms.now.modes.copy_from_slice(&self.scratch.k1.modes);
+            let walkers = self.walkers.iter().zip(&self.y.peds).zip(&self.legs);
+            for (((w, s), legs), now) in walkers.zip(&mut ms.now.peds) {
+                *now = if w.active {
+                    w.rate_as(w.model(), s, legs, 0.0)
+                } else {
+                    [0.0; PED_DOFS]
+                };
+            }
+        }
+    }
+
+    /// An Adams–Bashforth 4 step from sample n when the rates allow one and its result holds
+    /// no event; false, with nothing changed, otherwise (RK4 then takes the step).
+    fn multistep(&mut self, t_end: f64) -> bool {
+        let Some(ms) = &mut self.multistep else {
+            return false;
+        };
+        if !ms.ready() {
+            return false;
+        }
+        let (g, y, next) = (&self.ground, &self.y, &mut self.scratch.next);
+        let (_, end) = g.stage_frames(self.frame, self.t, self.dt);
+        let [p0, p1, p2] = &ms.past;
+        next.set_ab4(y, &ms.weights, [&ms.now, p0, p1, p2]);
+        for (wi, w) in self.walkers.iter().enumerate().filter(|(_, w)| w.active) {
+            next.peds[wi] =
+                w.with_control(w.model(), &y.peds[wi], next.peds[wi], w.f_ctrl, self.dt);
+            if w.event_value(g, end, &next.peds[wi], &next.modes, None)
+                .is_some_and(|v| v >= 0.0)
+            {
+                return false;
+            }
+        }
+        std::mem::swap(&mut self.y, next);
+        ms.advance();
+        self.finish_step(t_end, Some(end));
+        true
     }
 
     /// Advance one dt from sample n, handling events; k1 = f(t_n, y_n) in the scratch buffer.
     fn step(&mut self) {
         let t_end = (self.n + 1) as f64 * self.dt;
+        if self.multistep(t_end) {
+            return;
+        }
         let mut t = self.t;
         let mut frame = self.frame;
         let mut rem = self.dt;
@@ -1158,6 +1344,19 @@ impl<Gr: Ground> Run<Gr> {
                 None,
             );
         }
+        if let Some(ms) = &mut self.multistep {
+            if carried.is_some() {
+                ms.advance();
+            } else {
+                ms.restart();
+            }
+        }
+        self.finish_step(t_end, carried);
+    }
+
+    /// Move to sample n + 1 at `t_end`, with the ground's frame `carried` over the step unless
+    /// it is due to be recomputed (or was not carried: an event split the step).
+    fn finish_step(&mut self, t_end: f64, carried: Option<Gr::Frame>) {
         self.n += 1;
         self.t = t_end;
         self.frame = match carried {
@@ -1305,6 +1504,9 @@ impl<Gr: Ground> Run<Gr> {
             }
         }
         if changed {
+            if let Some(ms) = &mut self.multistep {
+                ms.restart();
+            }
             self.end_if_all_done();
         }
     }
@@ -1333,6 +1535,7 @@ impl<Gr: Ground> Run<Gr> {
             .steps
             .last()
             .map_or((0.0, f64::INFINITY), |s| (s.max_leg_grf_n, s.min_axial_n));
+        let ms = self.multistep.as_ref();
         let mut q = Quiet {
             n: self.n,
             t: self.t,
@@ -1340,6 +1543,11 @@ impl<Gr: Ground> Run<Gr> {
             s: self.y.peds[0],
             f_ctrl: w.f_ctrl,
             k1: [0.0; PED_DOFS],
+            now: [0.0; PED_DOFS],
+            past: ms.map_or([[0.0; PED_DOFS]; 3], |ms| {
+                ms.past.each_ref().map(|p| p.peds[0])
+            }),
+            filled: ms.map_or(0, |ms| ms.filled),
             max_grf,
             min_axial,
         };
@@ -1348,13 +1556,15 @@ impl<Gr: Ground> Run<Gr> {
             end_n: self.end_n,
             dt: self.dt,
             record,
+            ab4: ms.map(|ms| ms.weights),
         };
         let resume = loop {
             let w = &self.walkers[0];
-            let stop = if w.p.dof == Dof::Two {
-                quiet_run::<Gr, true>(g, w, &mut grf, &mut q, run)
-            } else {
-                quiet_run::<Gr, false>(g, w, &mut grf, &mut q, run)
+            let stop = match (w.p.dof == Dof::Two, run.ab4.is_some()) {
+                (true, true) => quiet_run::<Gr, true, true>(g, w, &mut grf, &mut q, run),
+                (true, false) => quiet_run::<Gr, true, false>(g, w, &mut grf, &mut q, run),
+                (false, true) => quiet_run::<Gr, false, true>(g, w, &mut grf, &mut q, run),
+                (false, false) => quiet_run::<Gr, false, false>(g, w, &mut grf, &mut q, run),
             };
             if stop == QuietStop::Pending {
                 break Resume::Step;
@@ -1376,6 +1586,16 @@ impl<Gr: Ground> Run<Gr> {
         (self.n, self.t, self.frame) = (q.n, q.t, q.frame);
         self.y.peds[0] = q.s;
         self.scratch.k1.peds[0] = q.k1;
+        if let Some(ms) = &mut self.multistep {
+            ms.now.peds[0] = q.now;
+            for (p, qp) in ms.past.iter_mut().zip(q.past) {
+                p.peds[0] = qp;
+            }
+            ms.filled = q.filled;
+            if resume == Resume::Top {
+                ms.restart();
+            }
+        }
         if resume == Resume::Top {
             self.end_if_all_done();
         }
