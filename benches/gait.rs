@@ -2,11 +2,14 @@
 //! each scheme. Reference: a straightforward Python implementation needs 3.8 s (target ≥ 500×,
 //! ≤ 7.6 ms). Measured on the 2-core 2.1 GHz development machine (docs/findings.md): `ab4`
 //! 6.4–7.3 ms (≈ 520–590×, 221 instructions a step), `rk4` 15.5–17.2 ms (≈ 220–245×, 284
-//! instructions a step), `ab4` 2.3–2.4× faster within one run. RK4's time is latency: each
+//! instructions a step), `ab4` 2.3–2.5× faster within one run. RK4's time is latency: each
 //! stage's acceleration waits on a chain through √ and 1/L of its stage position, and a step
 //! holds two such chains in a row; Adams–Bashforth 4 has one evaluation a step.
+//!
+//! After criterion's figures, both schemes are timed alternately in the same process and the
+//! report (times, ratios to the Python figure, ab4 over rk4) goes to `target/stride-bench-gait.md`.
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group};
 use std::hint::black_box;
 use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};
 use stride::solver::bipedal::{
@@ -14,7 +17,11 @@ use stride::solver::bipedal::{
 };
 use stride::structure::Surface;
 
-fn bm1_rigid_20s(c: &mut Criterion) {
+/// The 3.8 s of the straightforward Python implementation (issue 3).
+const PYTHON_S: f64 = 3.8;
+
+/// The benchmarked walker: Table A.4 slow crossing 1, BM1, given initial conditions.
+fn walker() -> BipedalPedestrian {
     let params = BipedalParams {
         mass_kg: 71.7,
         dof: Dof::One,
@@ -28,33 +35,71 @@ fn bm1_rigid_20s(c: &mut Criterion) {
         energy: Energy::Initial,
         foot_placement: FootPlacement::FixedStepLength,
     };
-    let ped = BipedalPedestrian {
+    BipedalPedestrian {
         params,
         x0_m: 0.0,
         entry_time_s: 0.0,
         initial: InitialConditions::Given,
+    }
+}
+
+const SCHEMES: [(&str, GaitIntegrator); 2] =
+    [("rk4", GaitIntegrator::Rk4), ("ab4", GaitIntegrator::Ab4)];
+
+/// One 20 s gait at dt 1e-4 with `integrator`; its DLF1 (kept from the optimiser).
+fn gait(ped: &BipedalPedestrian, integrator: GaitIntegrator) -> f64 {
+    let settings = GaitSettings {
+        dt_s: 1e-4,
+        duration_s: Some(20.0),
+        integrator,
+        ..GaitSettings::default()
     };
-    for (name, integrator) in [("rk4", GaitIntegrator::Rk4), ("ab4", GaitIntegrator::Ab4)] {
-        let settings = GaitSettings {
-            dt_s: 1e-4,
-            duration_s: Some(20.0),
-            integrator,
-            ..GaitSettings::default()
-        };
+    let r = simulate(&Surface::Rigid, black_box(&[*ped]), &settings, false).expect("valid run");
+    r.pedestrians[0]
+        .metrics
+        .as_ref()
+        .map(|m| m.dlf[0])
+        .unwrap_or(0.0)
+}
+
+fn bm1_rigid_20s(c: &mut Criterion) {
+    let ped = walker();
+    for (name, integrator) in SCHEMES {
         c.bench_function(&format!("bm1_rigid_20s_dt1e-4_{name}"), |b| {
-            b.iter(|| {
-                let r = simulate(&Surface::Rigid, black_box(&[ped]), &settings, false)
-                    .expect("valid run");
-                black_box(
-                    r.pedestrians[0]
-                        .metrics
-                        .as_ref()
-                        .map(|m| m.dlf[0])
-                        .unwrap_or(0.0),
-                )
-            })
+            b.iter(|| black_box(gait(&ped, integrator)))
         });
     }
+}
+
+/// Both schemes alternated 15 times in this process, best of each (the least disturbed by other
+/// load on a shared machine): the ratios of the report are measured in one run. Written to
+/// `target/stride-bench-gait.md`.
+fn report() {
+    let ped = walker();
+    let mut best = [f64::INFINITY; 2];
+    for _ in 0..15 {
+        for (b, (_, integrator)) in best.iter_mut().zip(SCHEMES) {
+            let start = std::time::Instant::now();
+            black_box(gait(&ped, integrator));
+            *b = b.min(start.elapsed().as_secs_f64());
+        }
+    }
+    let mut text = String::from(
+        "# stride gait benchmark\n\n20 s BM1 rigid-ground gait at dt 1e-4 (200 000 steps), Table A.4 slow 1; best of 15, alternated.\n\n| scheme | time | ns/step | vs Python 3.8 s (target ≥ 500×) |\n|---|---|---|---|\n",
+    );
+    for ((name, _), t) in SCHEMES.iter().zip(best) {
+        text += &format!(
+            "| {name} | {:.2} ms | {:.1} | {:.0}× |\n",
+            t * 1e3,
+            t / 200_000.0 * 1e9,
+            PYTHON_S / t
+        );
+    }
+    text += &format!("\nab4 is {:.2}× faster than rk4.\n", best[0] / best[1]);
+    print!("{text}");
+    let target = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target");
+    let _ = std::fs::create_dir_all(&target);
+    let _ = std::fs::write(target.join("stride-bench-gait.md"), &text);
 }
 
 criterion_group! {
@@ -62,4 +107,9 @@ criterion_group! {
     config = Criterion::default().sample_size(20);
     targets = bm1_rigid_20s
 }
-criterion_main!(benches);
+
+fn main() {
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+    report();
+}
