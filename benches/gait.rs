@@ -111,5 +111,8 @@ criterion_group! {
 fn main() {
     benches();
     Criterion::default().configure_from_args().final_summary();
-    report();
+    // `--profile-time` (a profiler attached): criterion's loop only.
+    if !std::env::args().any(|a| a == "--profile-time") {
+        report();
+    }
 }

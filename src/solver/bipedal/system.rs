@@ -54,9 +54,10 @@ impl State {
         }
     }
 
-    /// self = y + Σ b_j f_j, the Adams–Bashforth 4 step with weights `b` (see [`ab4_weights`])
-    /// and the rates `f` at samples n, n − 1, n − 2, n − 3.
-    fn set_ab4(&mut self, y: &State, b: &[f64; 4], f: [&State; 4]) {
+    /// The modal coordinates of y + Σ b_j f_j, the Adams–Bashforth 4 step with weights `b`
+    /// (see [`ab4_weights`]) and the rates `f` at samples n, n − 1, n − 2, n − 3 (the
+    /// pedestrians take their model's [`Model::ab4`]).
+    fn set_ab4_modes(&mut self, y: &State, b: &[f64; 4], f: [&State; 4]) {
         let [f0, f1, f2, f3] = f;
         for (i, o) in self.modes.iter_mut().enumerate() {
             *o = ab4_combine(
@@ -64,15 +65,6 @@ impl State {
                 b,
                 [f0.modes[i], f1.modes[i], f2.modes[i], f3.modes[i]],
             );
-        }
-        for (p, o) in self.peds.iter_mut().enumerate() {
-            *o = std::array::from_fn(|j| {
-                ab4_combine(
-                    y.peds[p][j],
-                    b,
-                    [f0.peds[p][j], f1.peds[p][j], f2.peds[p][j], f3.peds[p][j]],
-                )
-            });
         }
     }
 
@@ -192,13 +184,19 @@ impl Model {
         )
     }
 
-    /// y + Σ b_j f_j (Adams–Bashforth 4, rates at samples n … n − 3).
+    /// y + Σ b_j f_j (Adams–Bashforth 4, rates at samples n … n − 3). BM1 holds ẋ, so its x
+    /// advances by (Σ b_j) ẋ = h ẋ from the current ẋ alone: the same step without carrying
+    /// ẋ's history (three fewer live values in the lone-walker loop, ≈ 12 % fewer instructions).
     #[inline(always)]
     fn ab4(self, y: &PedState, b: &[f64; 4], [f0, f1, f2, f3]: [&PedState; 4]) -> PedState {
-        self.held(
+        let mut next = self.held(
             y,
             std::array::from_fn(|j| ab4_combine(y[j], b, [f0[j], f1[j], f2[j], f3[j]])),
-        )
+        );
+        if !self.two {
+            next[0] = y[0] + ((b[0] + b[1]) + (b[2] + b[3])) * y[2];
+        }
+        next
     }
 
     /// `next` with the entries the model holds taken from `y`.
@@ -1279,10 +1277,18 @@ impl<Gr: Ground> Run<Gr> {
         let (g, y, next) = (&self.ground, &self.y, &mut self.scratch.next);
         let (_, end) = g.stage_frames(self.frame, self.t, self.dt);
         let [p0, p1, p2] = &ms.past;
-        next.set_ab4(y, &ms.weights, [&ms.now, p0, p1, p2]);
+        next.set_ab4_modes(y, &ms.weights, [&ms.now, p0, p1, p2]);
+        for (wi, w) in self.walkers.iter().enumerate() {
+            let s = &y.peds[wi];
+            next.peds[wi] = if w.active {
+                let m = w.model();
+                let rates = [&ms.now, p0, p1, p2].map(|f| &f.peds[wi]);
+                w.with_control(m, s, m.ab4(s, &ms.weights, rates), w.f_ctrl, self.dt)
+            } else {
+                *s
+            };
+        }
         for (wi, w) in self.walkers.iter().enumerate().filter(|(_, w)| w.active) {
-            next.peds[wi] =
-                w.with_control(w.model(), &y.peds[wi], next.peds[wi], w.f_ctrl, self.dt);
             if w.event_value(g, end, &next.peds[wi], &next.modes, None)
                 .is_some_and(|v| v >= 0.0)
             {
