@@ -13,11 +13,14 @@ use stride::solver::bipedal::{
 };
 use stride::structure::{SineMotion, Surface};
 
-/// Largest |AB4 − RK4| of f_s (Hz) and DLF1 allowed on rigid ground and the platform: 1/20 of
-/// the Table A.4 DLF1 tolerance (0.02) and of the BM2 f_s tolerance (0.04 Hz).
-const GAIT_TOL: f64 = 1e-3;
-/// Largest relative |AB4 − RK4| of a coupled peak acceleration: 1/16 of the 8 % of Fig. 91.
-const PEAK_TOL: f64 = 0.005;
+/// Largest |AB4 − RK4| of f_s (Hz) and DLF1 on rigid ground and the platform. Both schemes are
+/// fourth order: at dt 1e-3 their gap is ≈ 1e-7, and the published tolerances (0.02 in DLF1,
+/// 0.04 Hz) are 2000× wider than this bound.
+const GAIT_TOL: f64 = 1e-5;
+/// Largest relative |AB4 − RK4| of a coupled peak acceleration (Fig. 91 allows 8 %).
+const PEAK_TOL: f64 = 1e-4;
+/// Largest difference of the settled TD phase on the platform, degrees.
+const PHASE_TOL_DEG: f64 = 0.01;
 
 fn both(
     surface: &Surface,
@@ -68,8 +71,8 @@ fn table_a4_rows_agree() {
 }
 
 /// Table 40 set 1 (BM1) on the 1.61 Hz, 1.5 m/s² platform from first-TD phases 0–270°: the fixed
-/// attack angle's settled TD phase (Fig. 79, ≈ 199°) within 0.5°, and the fixed step length's
-/// f_s and DLF1 within [`GAIT_TOL`].
+/// attack angle's settled TD phase (Fig. 79, ≈ 199°) within [`PHASE_TOL_DEG`], f_s and DLF1
+/// of both foot rules within [`GAIT_TOL`].
 #[test]
 fn platform_agrees() {
     let settings = GaitSettings {
@@ -95,10 +98,13 @@ fn platform_agrees() {
             );
             let dp = ((p1 - p0 + 180.0).rem_euclid(360.0) - 180.0).abs();
             println!(
-                "platform from {phase_deg}°, {foot_placement:?}: TD phase {p0:.2}° vs {p1:.2}°, f_s {:.4} vs {:.4}, DLF1 {:.4} vs {:.4}",
-                m0.fs_hz, m1.fs_hz, m0.dlf[0], m1.dlf[0]
+                "platform from {phase_deg}°, {foot_placement:?}: TD phase {p0:.2}° (Δ {dp:.1e}), f_s {:.4} (Δ {:.1e}), DLF1 {:.4} (Δ {:.1e})",
+                m0.fs_hz,
+                (m1.fs_hz - m0.fs_hz).abs(),
+                m0.dlf[0],
+                (m1.dlf[0] - m0.dlf[0]).abs()
             );
-            assert!(dp <= 0.5, "TD phase {p0} vs {p1}");
+            assert!(dp <= PHASE_TOL_DEG, "TD phase {p0} vs {p1}");
             assert!((m0.fs_hz - m1.fs_hz).abs() <= GAIT_TOL);
             assert!((m0.dlf[0] - m1.dlf[0]).abs() <= GAIT_TOL);
         }
@@ -136,8 +142,9 @@ fn aberfeldy_agrees() {
             let [rk4, ab4] = both(&aberfeldy(), &peds, GaitSettings::default());
             let (a0, a1) = (peak(&rk4), peak(&ab4));
             println!(
-                "Aberfeldy {rule:?}, {} walker(s): peak {a0:.4} vs {a1:.4} m/s² (thesis {published} for one)",
-                peds.len()
+                "Aberfeldy {rule:?}, {} walker(s): peak {a0:.4} m/s² (relative Δ {:.1e}; thesis {published} for one)",
+                peds.len(),
+                (a1 / a0 - 1.0).abs()
             );
             assert!((a1 / a0 - 1.0).abs() <= PEAK_TOL, "peak {a0} vs {a1}");
             assert!(ab4.pedestrians.iter().all(|p| p.status.is_walking()));
@@ -145,5 +152,100 @@ fn aberfeldy_agrees() {
                 assert!((a1 / published - 1.0).abs() <= 0.08, "peak {a1}");
             }
         }
+    }
+}
+
+/// Largest |z_AB4 − z_RK4| of the CoM over a walk at time step `dt_s`, m: both schemes solve the
+/// same model (the held BM2 control included), so the gap falls as dt⁴.
+fn z_gap(params: BipedalParams, dt_s: f64) -> f64 {
+    let settings = GaitSettings {
+        dt_s,
+        duration_s: Some(6.0),
+        ..GaitSettings::default()
+    };
+    let ped = at_origin(params, InitialConditions::Given);
+    let [rk4, ab4] = [GaitIntegrator::Rk4, GaitIntegrator::Ab4].map(|integrator| {
+        let s = GaitSettings {
+            integrator,
+            ..settings
+        };
+        let series = simulate(&Surface::Rigid, &[ped], &s, true)
+            .expect("valid run")
+            .series
+            .expect("recorded");
+        let (_, z) = series
+            .channels
+            .into_iter()
+            .find(|(n, _)| n == "p0_z_m")
+            .expect("z channel");
+        z
+    });
+    rk4.iter()
+        .zip(&ab4)
+        .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()))
+}
+
+/// Fourth order: halving dt from 2e-3 to 1e-3 shrinks the AB4–RK4 gap of the CoM height at
+/// least 8× (16× ideal) for BM1 and for BM2 with its control force acting (Table A.4 slow 1).
+/// A control increment counted twice in x made BM2 first order (ratio 2).
+#[test]
+fn fourth_order_against_rk4() {
+    let rows = read_table("tableA4_ts1_calibrated.csv");
+    for dof in [Dof::One, Dof::Two] {
+        let params = table_a4_params(&rows[0], dof);
+        let (coarse, fine) = (z_gap(params, 2e-3), z_gap(params, 1e-3));
+        println!(
+            "{dof:?}: max |Δz| {coarse:.2e} m (dt 2e-3), {fine:.2e} m (dt 1e-3), ratio {:.1}",
+            coarse / fine
+        );
+        assert!(coarse / fine >= 8.0, "{dof:?}: ratio {}", coarse / fine);
+    }
+}
+
+/// Beyond its stability limit AB4 is refused with a reason, not let diverge into a "fall": a
+/// 20 Hz mode at dt 4e-3 (ω·dt 0.50) and stiff legs at dt 0.01 (√(2·60 000/50)·0.01 = 0.49);
+/// RK4 takes both.
+#[test]
+fn unstable_ab4_is_refused() {
+    let Surface::Modal(mut bridge) = aberfeldy() else {
+        unreachable!()
+    };
+    let mut high = bridge.modes[0].clone();
+    high.frequency_hz = 20.0;
+    bridge.modes.push(high);
+    let stiff = BipedalParams {
+        mass_kg: 50.0,
+        leg_stiffness_n_per_m: 60_000.0,
+        ..table42_set3(FootPlacement::FixedStepLength)
+    };
+    let cases = [
+        (
+            Surface::Modal(bridge),
+            table42_set3(FootPlacement::FixedStepLength),
+            4e-3,
+            "mode 1",
+        ),
+        (Surface::Rigid, stiff, 1e-2, "the legs of pedestrian 0"),
+    ];
+    for (surface, params, dt_s, what) in cases {
+        let ped = at_origin(params, InitialConditions::Given);
+        let settings = GaitSettings {
+            dt_s,
+            duration_s: Some(5.0),
+            ..GaitSettings::default()
+        };
+        assert!(simulate(&surface, &[ped], &settings, false).is_ok());
+        let ab4 = GaitSettings {
+            integrator: GaitIntegrator::Ab4,
+            ..settings
+        };
+        let err = simulate(&surface, &[ped], &ab4, false)
+            .expect_err("ab4 refused")
+            .to_string();
+        println!("{err}");
+        assert!(
+            err.contains("ab4 would be unstable") && err.contains(what),
+            "{err}"
+        );
     }
 }

@@ -47,11 +47,17 @@ pub enum GaitIntegrator {
     /// Adams–Bashforth 4 between events, one evaluation a step from the rates of the last four
     /// samples. A step that holds an event, and the three steps after a start or an event
     /// (whose rates are not yet on one smooth stretch), are RK4 steps. The held BM2 control
-    /// force enters each step exactly (Δẋ = a h, Δx = a h²/2). Stable for ω·dt below ≈ 0.43
-    /// on an undamped leg or mode (≈ 0.3 for pure decay), against ≈ 2.8 for RK4: ample at the
-    /// tables' dt ≤ 1e-3 s, where the legs have ω·dt ≈ 0.02–0.03.
+    /// force enters each step's ẋ exactly (Δẋ = a h). Stable for ω·dt below ≈ 0.43
+    /// on an undamped leg or mode (≈ 0.375 at 30 % damping), against ≈ 2.8 for RK4: ample at
+    /// the tables' dt ≤ 1e-3 s, where the legs have ω·dt ≈ 0.02–0.03. A run beyond
+    /// [`AB4_MAX_OMEGA_DT`] is refused rather than let diverge into what would look like a fall.
     Ab4,
 }
+
+/// Largest ω·dt of the stiffest oscillation (both legs on the ground, √(2 k_leg / m), or a
+/// mode, 2π f) accepted with [`GaitIntegrator::Ab4`]: below its stability limit (≈ 0.43
+/// undamped) with a margin.
+pub const AB4_MAX_OMEGA_DT: f64 = 0.3;
 
 impl Default for GaitSettings {
     fn default() -> Self {
@@ -315,6 +321,9 @@ fn validate(
             ));
         }
     }
+    if settings.integrator == GaitIntegrator::Ab4 {
+        ab4_stable(surface, pedestrians, settings.dt_s)?;
+    }
     if let Surface::Modal(s) = surface {
         if !(s.length_m.is_finite() && s.length_m > 0.0) {
             return bad(format!(
@@ -334,4 +343,45 @@ fn validate(
         }
     }
     Ok(())
+}
+
+/// [`GaitIntegrator::Ab4`] is stable for this run: ω·dt ≤ [`AB4_MAX_OMEGA_DT`] for every
+/// walker's legs in double support and every mode.
+fn ab4_stable(
+    surface: &Surface,
+    pedestrians: &[BipedalPedestrian],
+    dt_s: f64,
+) -> Result<(), GaitError> {
+    let legs = pedestrians.iter().enumerate().map(|(i, p)| {
+        let k = p.params.leg_stiffness_n_per_m;
+        (
+            format!("the legs of pedestrian {i} (√(2 k_leg / m))"),
+            (2.0 * k / p.params.mass_kg).sqrt(),
+        )
+    });
+    let modes: Vec<(String, f64)> = match surface {
+        Surface::Modal(s) => s
+            .modes
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                (
+                    format!("mode {i} (2π f)"),
+                    2.0 * std::f64::consts::PI * m.frequency_hz,
+                )
+            })
+            .collect(),
+        _ => Vec::new(),
+    };
+    match legs
+        .chain(modes)
+        .find(|(_, omega)| omega * dt_s > AB4_MAX_OMEGA_DT)
+    {
+        Some((what, omega)) => Err(GaitError::Invalid(format!(
+            "ab4 would be unstable: ω·dt = {:.3} for {what} at dt {dt_s} s (ab4 needs ≤ {AB4_MAX_OMEGA_DT}); use dt ≤ {:.1e} s or integrator rk4",
+            omega * dt_s,
+            AB4_MAX_OMEGA_DT / omega
+        ))),
+        None => Ok(()),
+    }
 }

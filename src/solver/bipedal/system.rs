@@ -184,19 +184,13 @@ impl Model {
         )
     }
 
-    /// y + Σ b_j f_j (Adams–Bashforth 4, rates at samples n … n − 3). BM1 holds ẋ, so its x
-    /// advances by (Σ b_j) ẋ = h ẋ from the current ẋ alone: the same step without carrying
-    /// ẋ's history (three fewer live values in the lone-walker loop, ≈ 12 % fewer instructions).
+    /// y + Σ b_j f_j (Adams–Bashforth 4, rates at samples n … n − 3).
     #[inline(always)]
     fn ab4(self, y: &PedState, b: &[f64; 4], [f0, f1, f2, f3]: [&PedState; 4]) -> PedState {
-        let mut next = self.held(
+        self.held(
             y,
             std::array::from_fn(|j| ab4_combine(y[j], b, [f0[j], f1[j], f2[j], f3[j]])),
-        );
-        if !self.two {
-            next[0] = y[0] + ((b[0] + b[1]) + (b[2] + b[3])) * y[2];
-        }
-        next
+        )
     }
 
     /// `next` with the entries the model holds taken from `y`.
@@ -398,9 +392,10 @@ impl<S> Walker<S> {
         [xd, s[3], xdd, zdd, if m.work { wd } else { 0.0 }]
     }
 
-    /// `next`, a step of length h from `s` without the control force, with the held BM2
-    /// control force `f_ctrl` added exactly: a constant force gives Δẋ = a h and Δx = a h²/2
-    /// on top, and does the work f_ctrl·Δx.
+    /// `next`, an AB4 step of length h from `s` with control-free rates, with the held BM2
+    /// control force `f_ctrl` added: Δẋ = a h exactly, and its work f_ctrl·Δx. x takes nothing
+    /// more: its rate is ẋ, whose history already carries the control's increments, so the
+    /// step's Δx holds the a h²/2 (adding it again would make BM2 first order).
     #[inline(always)]
     fn with_control(
         &self,
@@ -411,9 +406,7 @@ impl<S> Walker<S> {
         h: f64,
     ) -> PedState {
         if m.two && f_ctrl != 0.0 {
-            let a = f_ctrl * self.inv_mass;
-            next[2] += a * h;
-            next[0] += 0.5 * a * h * h;
+            next[2] += f_ctrl * self.inv_mass * h;
             if m.work {
                 next[4] += f_ctrl * (next[0] - s[0]);
             }
