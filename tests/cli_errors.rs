@@ -333,3 +333,48 @@ fn integrator_for_another_model() {
         "integrator `exact` does not apply to the bipedal pedestrians of scenario `cross`",
     );
 }
+
+/// A bad value in a cases CSV is pointed at in the CSV: file, line, column, key and the case.
+#[test]
+fn bad_value_in_cases_csv() {
+    let dir = std::env::temp_dir().join(format!("stride-cli-errors-csv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("cases.csv"),
+        "label,cohorts.walker.mass,cohorts.walker.speed\nlight,60,1.4\nheavy,ninety,1.5\n",
+    )
+    .unwrap();
+    let study = dir.join("csv.yaml");
+    std::fs::write(&study, format!("{BASE}cases:\n  csv: cases.csv\n")).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_stride"))
+        .arg("validate")
+        .arg(&study)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    for says in [
+        "cases.csv:3:7",
+        "key: cohorts.walker.mass",
+        "case value `ninety`",
+        "(case `heavy`)",
+        "heavy,ninety,1.5",
+    ] {
+        assert!(stderr.contains(says), "no `{says}` in\n{stderr}");
+    }
+    std::fs::write(
+        dir.join("cases.csv"),
+        "label,cohorts.walker.mass,cohorts.walker.weight\nlight,60,1\n",
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_stride"))
+        .arg("validate")
+        .arg(&study)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("cases.csv:1:27") && stderr.contains("names no parameter"),
+        "{stderr}"
+    );
+}

@@ -59,6 +59,34 @@ struct CaseVar {
     cells: Vec<Cell>,
 }
 
+/// Where the case table was written (the study file or its CSV): errors about a column or a
+/// value point there.
+struct CaseOrigin {
+    file: PathBuf,
+    text: String,
+    /// Column names, and where each is written.
+    columns: Vec<(String, Loc)>,
+    /// Per row, where each of its values is.
+    cells: Vec<Vec<Loc>>,
+}
+
+impl CaseOrigin {
+    /// An error at `loc` of the case table's file.
+    fn error(&self, loc: Loc, key: &str, msg: impl Into<String>) -> StudyError {
+        StudyError::new(&self.file, loc, key, msg).with_source(&self.text)
+    }
+
+    /// An error about the value of column `path` in `row` (the row's label named).
+    fn cell_error(&self, path: &str, row: usize, labels: &[String], msg: String) -> StudyError {
+        let j = self.columns.iter().position(|(c, _)| c == path);
+        let loc = j.map_or(Loc::default(), |j| self.cells[row][j]);
+        let label = labels
+            .get(row)
+            .map_or(String::new(), |l| format!(" (case `{l}`)"));
+        self.error(loc, path, format!("{msg}{label}"))
+    }
+}
+
 /// The runs of one scenario.
 #[derive(Clone, Debug)]
 pub struct ScenarioPlan {
@@ -163,9 +191,9 @@ impl Study {
         }
         // Record every param's path, then turn case columns into case params.
         spec.visit("", &mut |_| {});
-        let (cases, case_vars) = match load_cases(path, &text, &mut spec)? {
-            Some((c, v)) => (Some(c), v),
-            None => (None, Vec::new()),
+        let (cases, case_vars, origin) = match load_cases(path, &text, &mut spec)? {
+            Some((c, v, o)) => (Some(c), v, Some(o)),
+            None => (None, Vec::new(), None),
         };
 
         let mut slots = Vec::new();
@@ -175,7 +203,20 @@ impl Study {
             if bound_error.is_none()
                 && let Some(msg) = build::check_bounds(p.path(), &p.cells())
             {
-                bound_error = Some(err(p.loc(), p.path(), msg));
+                let cells = p.cells();
+                // A case value is pointed at in the table, on the first row that breaks it.
+                let in_table = origin.as_ref().zip(cases.as_ref());
+                bound_error = Some(
+                    match (in_table, matches!(p.variation(), Variation::Case(_))) {
+                        (Some((o, c)), true) => {
+                            let row = (0..cells.len())
+                                .find(|&r| build::check_bounds(p.path(), &cells[r..=r]).is_some())
+                                .unwrap_or(0);
+                            o.cell_error(p.path(), row, &c.labels, msg)
+                        }
+                        _ => err(p.loc(), p.path(), msg),
+                    },
+                );
             }
             let variation = p.variation();
             if matches!(variation, Variation::Fixed) {
@@ -212,7 +253,15 @@ impl Study {
         })?;
         for (k, v) in case_vars.iter().enumerate() {
             if !exprs.iter().any(|e| e.deps().any(|d| d == first_var + k)) {
-                return Err(err(v.loc, &v.name, format!("case column `{}` names no parameter of the study, and no `expr` uses it", v.name))
+                let msg = format!(
+                    "case column `{}` names no parameter of the study, and no `expr` uses it",
+                    v.name
+                );
+                let at = origin.as_ref().map_or_else(
+                    || err(v.loc, &v.name, msg.clone()),
+                    |o| o.error(v.loc, &v.name, msg.clone()),
+                );
+                return Err(at
                     .help("write the dotted path of a value that is set in the study, e.g. cohorts.ts1.speed (the key must be present, even as a placeholder)"));
             }
         }
@@ -630,35 +679,41 @@ fn parse_error(path: &Path, text: &str, e: &serde_saphyr::Error) -> StudyError {
     err
 }
 
-/// The case rows, and the columns that set no key (values for expressions).
+/// The case rows, the columns that set no key (values for expressions), and where the table
+/// was written.
 fn load_cases(
     path: &Path,
     text: &str,
     spec: &mut StudySpec,
-) -> Result<Option<(Cases, Vec<CaseVar>)>, StudyError> {
+) -> Result<Option<(Cases, Vec<CaseVar>, CaseOrigin)>, StudyError> {
     let Some(cases) = &spec.cases else {
         return Ok(None);
     };
-    let mut columns: Vec<(String, Loc)> = cases
-        .columns
-        .iter()
-        .map(|c| (c.value.clone(), spec::loc_of(c)))
-        .collect();
+    let mut origin = CaseOrigin {
+        file: path.to_path_buf(),
+        text: text.to_string(),
+        columns: cases
+            .columns
+            .iter()
+            .map(|c| (c.value.clone(), spec::loc_of(c)))
+            .collect(),
+        cells: Vec::new(),
+    };
     let mut labels = Vec::new();
-    let mut rows: Vec<(Vec<CellSpec>, Loc)> = Vec::new();
+    let mut rows: Vec<Vec<CellSpec>> = Vec::new();
     for (i, r) in cases.rows.iter().enumerate() {
         labels.push(r.value.label.clone().unwrap_or_else(|| i.to_string()));
-        rows.push((r.value.values.clone(), spec::loc_of(r)));
+        rows.push(r.value.values.clone());
+        origin
+            .cells
+            .push(vec![spec::loc_of(r); r.value.values.len()]);
     }
     if let Some(csv_name) = &cases.csv {
         let file = path
             .parent()
             .unwrap_or(Path::new("."))
             .join(&csv_name.value);
-        let cerr = |line: u32, msg: String| {
-            StudyError::new(&file, Loc { line, column: 1 }, "cases.csv", msg)
-        };
-        let mut rdr = csv::Reader::from_path(&file).map_err(|e| {
+        let csv_text = std::fs::read_to_string(&file).map_err(|e| {
             StudyError::new(
                 path,
                 spec::loc_of(csv_name),
@@ -667,14 +722,7 @@ fn load_cases(
             )
             .with_source(text)
         })?;
-        let header: Vec<String> = rdr
-            .headers()
-            .map_err(|e| cerr(1, e.to_string()))?
-            .iter()
-            .map(str::to_string)
-            .collect();
-        let label_col = header.iter().position(|h| h == "label");
-        if !columns.is_empty() {
+        if !origin.columns.is_empty() {
             return Err(StudyError::new(
                 path,
                 spec::loc_of(csv_name),
@@ -683,28 +731,69 @@ fn load_cases(
             )
             .with_source(text));
         }
-        columns = header
-            .iter()
-            .filter(|h| *h != "label")
-            .map(|h| (h.clone(), Loc { line: 1, column: 1 }))
-            .collect();
+        origin = CaseOrigin {
+            file,
+            text: csv_text,
+            columns: Vec::new(),
+            cells: Vec::new(),
+        };
+        let cerr = |line: u32, msg: String| origin.error(Loc { line, column: 1 }, "cases.csv", msg);
+        let mut rdr = csv::Reader::from_reader(origin.text.as_bytes());
+        let header = rdr.headers().map_err(|e| cerr(1, e.to_string()))?.clone();
+        let mut records = Vec::new();
         for (i, rec) in rdr.records().enumerate() {
+            records.push(rec.map_err(|e| cerr(i as u32 + 2, e.to_string()))?);
+        }
+        let label_col = header.iter().position(|h| h == "label");
+        // Column of each field on its line, 1-based (exact for unquoted fields).
+        let columns_of = |rec: &csv::StringRecord| {
+            let mut at = 1;
+            rec.iter()
+                .map(|f| {
+                    let c = at;
+                    at += f.chars().count() as u32 + 1;
+                    c
+                })
+                .collect::<Vec<u32>>()
+        };
+        let keep = |j: &usize| Some(*j) != label_col;
+        let header_cols = columns_of(&header);
+        origin.columns = header
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| keep(j))
+            .map(|(j, h)| {
+                let loc = Loc {
+                    line: 1,
+                    column: header_cols[j],
+                };
+                (h.to_string(), loc)
+            })
+            .collect();
+        for (i, rec) in records.iter().enumerate() {
             let line = i as u32 + 2;
-            let rec = rec.map_err(|e| cerr(line, e.to_string()))?;
             labels.push(
                 label_col.map_or_else(|| i.to_string(), |c| rec.get(c).unwrap_or("").to_string()),
             );
-            let vals = rec
-                .iter()
-                .enumerate()
-                .filter(|(j, _)| Some(*j) != label_col)
-                .map(|(_, v)| {
-                    v.trim()
-                        .parse::<f64>()
-                        .map_or_else(|_| CellSpec::Str(v.trim().to_string()), CellSpec::Num)
-                })
-                .collect();
-            rows.push((vals, Loc { line, column: 1 }));
+            let cols = columns_of(rec);
+            let kept = || rec.iter().enumerate().filter(|(j, _)| keep(j));
+            rows.push(
+                kept()
+                    .map(|(_, v)| {
+                        v.trim()
+                            .parse::<f64>()
+                            .map_or_else(|_| CellSpec::Str(v.trim().to_string()), CellSpec::Num)
+                    })
+                    .collect(),
+            );
+            origin.cells.push(
+                kept()
+                    .map(|(j, _)| Loc {
+                        line,
+                        column: cols[j],
+                    })
+                    .collect(),
+            );
         }
     }
     if rows.is_empty() {
@@ -712,24 +801,24 @@ fn load_cases(
             StudyError::new(path, Loc::default(), "cases", "`cases` has no rows").with_source(text),
         );
     }
-    for (vals, loc) in &rows {
+    let columns = origin.columns.clone();
+    for (vals, locs) in rows.iter().zip(&origin.cells) {
         if vals.len() != columns.len() {
-            return Err(StudyError::new(
-                path,
-                *loc,
+            let loc = locs.first().copied().unwrap_or_default();
+            return Err(origin.error(
+                Loc { column: 1, ..loc },
                 "cases.rows",
                 format!(
                     "row has {} values but there are {} columns",
                     vals.len(),
                     columns.len()
                 ),
-            )
-            .with_source(text));
+            ));
         }
     }
     let mut vars = Vec::new();
     for (j, (col, loc)) in columns.iter().enumerate() {
-        let cells: Vec<CellSpec> = rows.iter().map(|(v, _)| v[j].clone()).collect();
+        let cells: Vec<CellSpec> = rows.iter().map(|v| v[j].clone()).collect();
         let mut found = false;
         let mut failure = None;
         spec.visit("", &mut |p| {
@@ -740,8 +829,10 @@ fn load_cases(
                 }
             }
         });
-        if let Some(e) = failure {
-            return Err(StudyError::new(path, *loc, col.as_str(), e).with_source(text));
+        match failure {
+            Some((Some(row), e)) => return Err(origin.cell_error(col, row, &labels, e)),
+            Some((None, e)) => return Err(origin.error(*loc, col, e)),
+            None => {}
         }
         let plain = col.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
             && col.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_');
@@ -758,14 +849,13 @@ fn load_cases(
                     .collect(),
             });
         } else if !found {
-            return Err(StudyError::new(path, *loc, col.as_str(), format!("case column `{col}` names no parameter of the study"))
-                .help("write the dotted path of a value that is set in the study, e.g. cohorts.ts1.speed (the key must be present, even as a placeholder)")
-                .with_source(text));
+            return Err(origin.error(*loc, col, format!("case column `{col}` names no parameter of the study"))
+                .help("write the dotted path of a value that is set in the study, e.g. cohorts.ts1.speed (the key must be present, even as a placeholder)"));
         }
     }
     let cases = Cases {
         labels,
         columns: columns.into_iter().map(|c| c.0).collect(),
     };
-    Ok(Some((cases, vars)))
+    Ok(Some((cases, vars, origin)))
 }

@@ -50,8 +50,8 @@ pub trait Slot {
     fn cells(&self) -> Vec<Cell>;
     /// Assign the slot index used in run picks.
     fn set_slot(&mut self, slot: usize);
-    /// Make it a case column with one value per row.
-    fn set_case(&mut self, cells: &[CellSpec]) -> Result<(), String>;
+    /// Make it a case column with one value per row; an error names the row it is about.
+    fn set_case(&mut self, cells: &[CellSpec]) -> Result<(), (Option<usize>, String)>;
 }
 
 impl<T: ParamValue> Slot for Param<T> {
@@ -81,22 +81,24 @@ impl<T: ParamValue> Slot for Param<T> {
     fn set_slot(&mut self, slot: usize) {
         self.slot = slot;
     }
-    fn set_case(&mut self, cells: &[CellSpec]) -> Result<(), String> {
+    fn set_case(&mut self, cells: &[CellSpec]) -> Result<(), (Option<usize>, String)> {
         if !matches!(self.kind, Kind::Fixed(_)) {
-            return Err(
+            return Err((
+                None,
                 "this parameter already varies (grid or random): a case column must replace a single value".into(),
-            );
+            ));
         }
         let values = cells
             .iter()
-            .map(|c| {
+            .enumerate()
+            .map(|(row, c)| {
                 let r: Result<T, serde::de::value::Error> = match c {
                     CellSpec::Num(x) => T::deserialize(x.into_deserializer()),
                     CellSpec::Str(s) => T::deserialize(s.as_str().into_deserializer()),
                 };
-                r.map_err(|e| format!("case value `{}`: {e}", cell_text(c)))
+                r.map_err(|e| (Some(row), format!("case value `{}`: {e}", cell_text(c))))
             })
-            .collect::<Result<Vec<T>, String>>()?;
+            .collect::<Result<Vec<T>, _>>()?;
         self.kind = Kind::Case(values);
         Ok(())
     }
