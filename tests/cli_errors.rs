@@ -37,9 +37,14 @@ fn validate(text: &str, name: &str) -> Outcome {
     std::fs::create_dir_all(&dir).unwrap();
     let path: PathBuf = dir.join(name);
     std::fs::write(&path, text).unwrap();
+    validate_file(&path)
+}
+
+/// `stride validate` on a study file.
+fn validate_file(path: &std::path::Path) -> Outcome {
     let out = Command::new(env!("CARGO_BIN_EXE_stride"))
         .arg("validate")
-        .arg(&path)
+        .arg(path)
         .output()
         .unwrap();
     Outcome {
@@ -346,13 +351,8 @@ fn bad_value_in_cases_csv() {
     .unwrap();
     let study = dir.join("csv.yaml");
     std::fs::write(&study, format!("{BASE}cases:\n  csv: cases.csv\n")).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_stride"))
-        .arg("validate")
-        .arg(&study)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let Outcome { code, stderr } = validate_file(&study);
+    assert_eq!(code, 2, "{stderr}");
     for says in [
         "cases.csv:3:7",
         "key: cohorts.walker.mass",
@@ -367,12 +367,7 @@ fn bad_value_in_cases_csv() {
         "label,cohorts.walker.mass,cohorts.walker.weight\nlight,60,1\n",
     )
     .unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_stride"))
-        .arg("validate")
-        .arg(&study)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let Outcome { stderr, .. } = validate_file(&study);
     assert!(
         stderr.contains("cases.csv:1:27") && stderr.contains("names no parameter"),
         "{stderr}"
