@@ -297,6 +297,7 @@ fn correlation_of_a_fixed_value() {
     );
 }
 
+/// A parse error inside a scenario names the scenario as later errors do (not its index).
 #[test]
 fn random_draw_of_a_whole_number_key() {
     assert_error(
@@ -304,7 +305,7 @@ fn random_draw_of_a_whole_number_key() {
         "pedestrians: [{ cohort: walker }]",
         "pedestrians: [{ cohort: walker, count: { uniform: [1, 4] } }]",
         20,
-        "scenarios.0.pedestrians.0.count",
+        "scenarios.cross.pedestrians.0.count",
         "use grid or choice",
     );
 }

@@ -663,12 +663,34 @@ fn pick_choice(rng: &mut ChaCha8Rng, n: usize, weights: Option<&[f64]>) -> usize
     }
 }
 
+/// `scenarios.<i>.…` with the scenario's name for its index, as every later error names it
+/// (the key path of a parse error comes from the text, where list items are indices).
+fn named_scenario(text: &str, key: String) -> String {
+    let mut parts = key.splitn(3, '.');
+    let (Some("scenarios"), Some(Ok(i))) = (parts.next(), parts.next().map(str::parse::<usize>))
+    else {
+        return key;
+    };
+    let rest = parts.next();
+    let Ok(doc) = serde_saphyr::from_str::<serde_json::Value>(text) else {
+        return key;
+    };
+    match (doc["scenarios"][i]["name"].as_str(), rest) {
+        (Some(name), Some(rest)) => format!("scenarios.{name}.{rest}"),
+        (Some(name), None) => format!("scenarios.{name}"),
+        (None, _) => key,
+    }
+}
+
 fn parse_error(path: &Path, text: &str, e: &serde_saphyr::Error) -> StudyError {
     let loc = e.location().map(Loc::from).unwrap_or_default();
     let raw = e.without_snippet().to_string();
     let first = raw.lines().next().unwrap_or("invalid study file");
     let message = first.split(" at line ").next().unwrap_or(first).to_string();
-    let key = keypath::key_path_at(text, loc.line as usize, loc.column as usize);
+    let key = named_scenario(
+        text,
+        keypath::key_path_at(text, loc.line as usize, loc.column as usize),
+    );
     let mut err = StudyError::new(path, loc, key, message).with_source(text);
     if raw.contains("unknown field") {
         err = err.help("check the spelling; DESIGN.md and `stride schema` list every key");
