@@ -106,7 +106,7 @@ fn wrong_type() {
         "step_frequency: fast",
         13,
         "cohorts.walker.step_frequency",
-        "expected f64",
+        "expected a number",
     );
 }
 
@@ -372,5 +372,24 @@ fn bad_value_in_cases_csv() {
     assert!(
         stderr.contains("cases.csv:1:27") && stderr.contains("names no parameter"),
         "{stderr}"
+    );
+}
+
+#[test]
+fn case_column_on_an_expression() {
+    let text = format!(
+        "{}cases:\n  columns: [cohorts.walker.speed]\n  rows:\n    - {{ label: a, values: [1.2] }}\n",
+        BASE.replacen(
+            "speed: 1.5",
+            "speed: { expr: \"0.75 * step_frequency\" }",
+            1
+        )
+    );
+    assert_located(
+        &text,
+        "case-expr.yaml",
+        22,
+        "cohorts.walker.speed",
+        "this key is an expression",
     );
 }

@@ -109,3 +109,12 @@ impl fmt::Display for StudyError {
 }
 
 impl std::error::Error for StudyError {}
+
+/// A deserializer's message with Rust type names in words (`expected f64` → `expected a
+/// number`), for users who write YAML, not Rust.
+pub fn plain_types(message: &str) -> String {
+    message
+        .replace("expected u32", "expected a whole number (0 or more)")
+        .replace("expected u64", "expected a whole number (0 or more)")
+        .replace("expected f64", "expected a number")
+}

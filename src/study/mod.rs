@@ -686,7 +686,8 @@ fn parse_error(path: &Path, text: &str, e: &serde_saphyr::Error) -> StudyError {
     let loc = e.location().map(Loc::from).unwrap_or_default();
     let raw = e.without_snippet().to_string();
     let first = raw.lines().next().unwrap_or("invalid study file");
-    let message = first.split(" at line ").next().unwrap_or(first).to_string();
+    let message = first.split(" at line ").next().unwrap_or(first);
+    let message = located::plain_types(message);
     let key = named_scenario(
         text,
         keypath::key_path_at(text, loc.line as usize, loc.column as usize),

@@ -82,11 +82,20 @@ impl<T: ParamValue> Slot for Param<T> {
         self.slot = slot;
     }
     fn set_case(&mut self, cells: &[CellSpec]) -> Result<(), (Option<usize>, String)> {
-        if !matches!(self.kind, Kind::Fixed(_)) {
-            return Err((
-                None,
-                "this parameter already varies (grid or random): a case column must replace a single value".into(),
-            ));
+        match self.kind {
+            Kind::Fixed(_) => {}
+            Kind::Expr(_) => {
+                return Err((
+                    None,
+                    "this key is an expression: a case column must replace a single value (name the column in the expression instead)".into(),
+                ));
+            }
+            _ => {
+                return Err((
+                    None,
+                    "this parameter already varies (grid, choice or random): a case column must replace a single value".into(),
+                ));
+            }
         }
         let values = cells
             .iter()
@@ -96,7 +105,10 @@ impl<T: ParamValue> Slot for Param<T> {
                     CellSpec::Num(x) => T::deserialize(x.into_deserializer()),
                     CellSpec::Str(s) => T::deserialize(s.as_str().into_deserializer()),
                 };
-                r.map_err(|e| (Some(row), format!("case value `{}`: {e}", cell_text(c))))
+                r.map_err(|e| {
+                    let e = super::located::plain_types(&e.to_string());
+                    (Some(row), format!("case value `{}`: {e}", cell_text(c)))
+                })
             })
             .collect::<Result<Vec<T>, _>>()?;
         self.kind = Kind::Case(values);
