@@ -1,8 +1,8 @@
 //! One 20 s BM1 rigid-ground gait at dt 1e-4 (200 000 steps), Table A.4 slow crossing 1, with
 //! each scheme. Reference: a straightforward Python implementation needs 3.8 s (target ≥ 500×,
 //! ≤ 7.6 ms). Measured on the 2-core 2.1 GHz development machine (docs/findings.md): `ab4`
-//! 6.4–6.9 ms (≈ 550–600×, 221 instructions a step), `rk4` 15.5–17.2 ms (≈ 220–245×, 284
-//! instructions a step), `ab4` 2.4–2.5× faster within one run. RK4's time is latency: each
+//! 6.1–6.9 ms (≈ 550–620×, 221 instructions a step), `rk4` 15.5–17.2 ms (≈ 220–245×, 284
+//! instructions a step), `ab4` 2.4–2.6× faster within one run. RK4's time is latency: each
 //! stage's acceleration waits on a chain through √ and 1/L of its stage position, and a step
 //! holds two such chains in a row; Adams–Bashforth 4 has one evaluation a step.
 //!
