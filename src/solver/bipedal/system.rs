@@ -1273,15 +1273,13 @@ impl<Gr: Ground> Run<Gr> {
         next.set_ab4_modes(y, &ms.weights, [&ms.now, p0, p1, p2]);
         for (wi, w) in self.walkers.iter().enumerate() {
             let s = &y.peds[wi];
-            next.peds[wi] = if w.active {
-                let m = w.model();
-                let rates = [&ms.now, p0, p1, p2].map(|f| &f.peds[wi]);
-                w.with_control(m, s, m.ab4(s, &ms.weights, rates), w.f_ctrl, self.dt)
-            } else {
-                *s
-            };
-        }
-        for (wi, w) in self.walkers.iter().enumerate().filter(|(_, w)| w.active) {
+            if !w.active {
+                next.peds[wi] = *s;
+                continue;
+            }
+            let m = w.model();
+            let rates = [&ms.now, p0, p1, p2].map(|f| &f.peds[wi]);
+            next.peds[wi] = w.with_control(m, s, m.ab4(s, &ms.weights, rates), w.f_ctrl, self.dt);
             if w.event_value(g, end, &next.peds[wi], &next.modes, None)
                 .is_some_and(|v| v >= 0.0)
             {
