@@ -7,8 +7,8 @@ use crate::metrics::structural::{PointMetrics, UkNaFactors, point_metrics, respo
 use crate::output::{ColumnType, Row, Schema, Value};
 use crate::pedestrian::bipedal::Dof;
 use crate::pedestrian::linear::Body;
-use crate::solver::bipedal::{self, EventKind, GaitEvent, GaitIntegrator, GaitSettings};
-use crate::solver::modal::{self, Integrator, SolverSettings};
+use crate::solver::bipedal::{self, EventKind, GaitEvent, GaitSettings};
+use crate::solver::modal::{self, SolverSettings};
 use crate::structure::Surface;
 use crate::study::build;
 use crate::study::spec::{ModelSpec, ScenarioSpec};
@@ -280,15 +280,7 @@ fn solve(
         .iter()
         .map(|m| build::linear_pedestrian(study, scenario, m))
         .collect::<Result<Vec<_>, _>>()?;
-    let integrator = match study.spec.solver.integrator.get(picks).as_str() {
-        "rk4" => Integrator::Rk4,
-        "exact" => Integrator::Exact,
-        other => {
-            return Err(format!(
-                "integrator `{other}` does not apply to MF/SMD runs (rk4 or exact)"
-            ));
-        }
-    };
+    let integrator = build::modal_integrator(&study.spec.solver.integrator.get(picks))?;
     let settings = SolverSettings {
         dt_s: study.spec.solver.dt.get(picks),
         integrator,
@@ -358,15 +350,7 @@ fn solve_bipedal(
     for w in &warnings {
         tracing::warn!(run = %plan.id_hex(), "{w}");
     }
-    let integrator = match study.spec.solver.integrator.get(picks).as_str() {
-        "rk4" => GaitIntegrator::Rk4,
-        "ab4" => GaitIntegrator::Ab4,
-        other => {
-            return Err(format!(
-                "integrator `{other}` does not apply to bipedal runs (rk4 or ab4)"
-            ));
-        }
-    };
+    let integrator = build::gait_integrator(&study.spec.solver.integrator.get(picks))?;
     let settings = GaitSettings {
         dt_s: study.spec.solver.dt.get(picks),
         integrator,

@@ -14,7 +14,8 @@ use crate::pedestrian::crowd;
 use crate::pedestrian::linear::{
     Body, DlfLaw, Harmonic, LinearPedestrian, Pacing, PacingHistory, RangedSet, SmdBody, SmdLaw,
 };
-use crate::solver::bipedal::{BipedalPedestrian, InitialConditions};
+use crate::solver::bipedal::{BipedalPedestrian, GaitIntegrator, InitialConditions};
+use crate::solver::modal::Integrator;
 use crate::structure::{
     Mode, ModeShape, ResponsePoint, SHAPE_DX_M, ShapeExpr, SineMotion, Structure, Surface,
 };
@@ -252,7 +253,15 @@ fn known_names(segments: &[&str]) -> Option<Vec<&'static str>> {
     let last = *segments.last()?;
     let within = |s: &str| segments.contains(&s);
     Some(match last {
-        "integrator" => vec!["rk4", "exact", "ab4"],
+        "integrator" => {
+            let mut names: Vec<&'static str> = MODAL_INTEGRATORS.iter().map(|s| s.0).collect();
+            for (n, _) in GAIT_INTEGRATORS {
+                if !names.contains(&n) {
+                    names.push(n);
+                }
+            }
+            names
+        }
         "parameters" if within("smd") => SmdLaw::NAMES.to_vec(),
         "law" if within("dlf") => DlfLaw::ALL.map(DlfLaw::name).to_vec(),
         "law" if within("bipedal") => vec!["ruiz-2021", "ruiz-2022", "ruiz-2023", "lin-2023"],
@@ -405,27 +414,64 @@ fn check_references(study: &Study) -> Result<(), StudyError> {
     Ok(())
 }
 
-/// The integrators of `solver.integrator` that a scenario's pedestrians can use: `exact` is
-/// for the linear MF/SMD system, `ab4` for bipedal gaits.
+/// The `solver.integrator` names MF/SMD runs take: `exact` is for their linear system only.
+const MODAL_INTEGRATORS: [(&str, Integrator); 2] =
+    [("rk4", Integrator::Rk4), ("exact", Integrator::Exact)];
+
+/// The `solver.integrator` names bipedal runs take: `ab4` is for gaits only.
+const GAIT_INTEGRATORS: [(&str, GaitIntegrator); 2] =
+    [("rk4", GaitIntegrator::Rk4), ("ab4", GaitIntegrator::Ab4)];
+
+/// The scheme `name` of `table`, for `kind` runs.
+fn scheme<T: Copy>(table: &[(&str, T)], name: &str, kind: &str) -> Result<T, String> {
+    table
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|s| s.1)
+        .ok_or_else(|| {
+            let names: Vec<&str> = table.iter().map(|s| s.0).collect();
+            format!(
+                "integrator `{name}` does not apply to {kind} runs ({})",
+                names.join(" or ")
+            )
+        })
+}
+
+/// The MF/SMD scheme called `name`.
+pub fn modal_integrator(name: &str) -> Result<Integrator, String> {
+    scheme(&MODAL_INTEGRATORS, name, "MF/SMD")
+}
+
+/// The bipedal scheme called `name`.
+pub fn gait_integrator(name: &str) -> Result<GaitIntegrator, String> {
+    scheme(&GAIT_INTEGRATORS, name, "bipedal")
+}
+
+/// Every listed `solver.integrator` applies to a scenario's pedestrians (unknown names are
+/// [`check_bounds`]' to report).
 fn check_integrator(study: &Study, scenario: &str, bipedal: bool) -> Result<(), StudyError> {
-    let (kind, allowed, other) = if bipedal {
-        ("bipedal", ["rk4", "ab4"], "exact")
+    let (kind, applies): (&str, fn(&str) -> bool) = if bipedal {
+        ("bipedal", |n| gait_integrator(n).is_ok())
     } else {
-        ("moving-force and SMD", ["rk4", "exact"], "ab4")
+        ("moving-force and SMD", |n| modal_integrator(n).is_ok())
     };
     let integrator = &study.spec.solver.integrator;
-    if integrator.listed_values().iter().any(|n| *n == other) {
-        return Err(study
-            .error(
-                integrator.loc,
-                "solver.integrator",
-                format!(
-                    "integrator `{other}` does not apply to the {kind} pedestrians of scenario `{scenario}`"
-                ),
-            )
-            .help(format!("{kind} runs take {}", allowed.join(" or "))));
-    }
-    Ok(())
+    let known = known_names(&["integrator"]).unwrap_or_default();
+    let Some(other) = integrator
+        .listed_values()
+        .into_iter()
+        .find(|n| known.contains(&n.as_str()) && !applies(n))
+    else {
+        return Ok(());
+    };
+    let allowed: Vec<&str> = known.into_iter().filter(|n| applies(n)).collect();
+    Err(study
+        .error(
+            integrator.loc,
+            "solver.integrator",
+            format!("integrator `{other}` does not apply to the {kind} pedestrians of scenario `{scenario}`"),
+        )
+        .help(format!("{kind} runs take {}", allowed.join(" or "))))
 }
 
 fn check_structures(study: &Study) -> Result<(), StudyError> {

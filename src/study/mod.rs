@@ -200,27 +200,25 @@ impl Study {
         let mut fixed = BTreeMap::new();
         let mut bound_error = None;
         spec.visit("", &mut |p| {
+            let variation = p.variation();
+            let mut cells = p.cells();
             if bound_error.is_none()
-                && let Some(msg) = build::check_bounds(p.path(), &p.cells())
+                && let Some(msg) = build::check_bounds(p.path(), &cells)
             {
-                let cells = p.cells();
                 // A case value is pointed at in the table, on the first row that breaks it.
                 let in_table = origin.as_ref().zip(cases.as_ref());
-                bound_error = Some(
-                    match (in_table, matches!(p.variation(), Variation::Case(_))) {
-                        (Some((o, c)), true) => {
-                            let row = (0..cells.len())
-                                .find(|&r| build::check_bounds(p.path(), &cells[r..=r]).is_some())
-                                .unwrap_or(0);
-                            o.cell_error(p.path(), row, &c.labels, msg)
-                        }
-                        _ => err(p.loc(), p.path(), msg),
-                    },
-                );
+                bound_error = Some(match (in_table, matches!(variation, Variation::Case(_))) {
+                    (Some((o, c)), true) => {
+                        let row = (0..cells.len())
+                            .find(|&r| build::check_bounds(p.path(), &cells[r..=r]).is_some())
+                            .unwrap_or(0);
+                        o.cell_error(p.path(), row, &c.labels, msg)
+                    }
+                    _ => err(p.loc(), p.path(), msg),
+                });
             }
-            let variation = p.variation();
             if matches!(variation, Variation::Fixed) {
-                if let Some(c) = p.cells().pop() {
+                if let Some(c) = cells.pop() {
                     fixed.insert(p.path().to_string(), c);
                 }
             } else {
@@ -824,7 +822,7 @@ fn load_cases(
             StudyError::new(path, Loc::default(), "cases", "`cases` has no rows").with_source(text),
         );
     }
-    let columns = origin.columns.clone();
+    let columns = &origin.columns;
     for (vals, locs) in rows.iter().zip(&origin.cells) {
         if vals.len() != columns.len() {
             let loc = locs.first().copied().unwrap_or_default();
@@ -878,7 +876,7 @@ fn load_cases(
     }
     let cases = Cases {
         labels,
-        columns: columns.into_iter().map(|c| c.0).collect(),
+        columns: columns.iter().map(|c| c.0.clone()).collect(),
     };
     Ok(Some((cases, vars, origin)))
 }
