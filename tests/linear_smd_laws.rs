@@ -9,9 +9,9 @@ fn close(name: &str, ours: f64, published: f64, tol: f64) {
     );
 }
 
-/// Table 28 and MODELS.md: Silva & Pimentel (2011) at (80 kg, 1.56 Hz), Aberfeldy TS-P2 →
-/// m_p 60.55 kg, k_p 17 100 N/m (printed rounded; MODELS.md 17 098), c_p 1088 N s/m; at
-/// (48 kg, 2.07 Hz), Złotnicka TS-P1 → 32.62 kg, 12 578 N/m, 630.11 N s/m (MODELS.md 630.0).
+/// Table 28 and the Table 12 laws: Silva & Pimentel (2011) at (80 kg, 1.56 Hz), Aberfeldy TS-P2 →
+/// m_p 60.55 kg, k_p 17 100 N/m (printed rounded; the laws give 17 098), c_p 1088 N s/m; at
+/// (48 kg, 2.07 Hz), Złotnicka TS-P1 → 32.62 kg, 12 578 N/m, 630.11 N s/m (the laws give 630.0).
 /// Tolerances: ±0.005 kg; k_p ±5 N/m (Aberfeldy, printed to 100) and ±1 N/m; c_p ±0.5 N s/m.
 #[test]
 fn silva_pimentel_table28() {
@@ -43,7 +43,7 @@ struct Row {
 fn table25() -> Vec<Row> {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../shared/reference/table25_smd_aberfeldy.csv"
+        "/data/thesis/table25_smd_aberfeldy.csv"
     );
     let mut reader = csv::Reader::from_path(path).expect("reference table 25");
     let headers = reader.headers().unwrap().clone();

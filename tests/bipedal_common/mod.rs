@@ -6,9 +6,9 @@ use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};
 use stride::solver::bipedal::{BipedalPedestrian, InitialConditions};
 use stride::structure::{Mode, ModeShape, ResponsePoint, ShapeExpr, Structure, Surface};
 
-/// Path of a reference CSV beside the crate (`../shared/reference/`).
+/// Path of a published table in the repository (`data/thesis/`, see its README).
 pub fn reference(name: &str) -> String {
-    concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/reference/").to_string() + name
+    concat!(env!("CARGO_MANIFEST_DIR"), "/data/thesis/").to_string() + name
 }
 
 /// Rows of a reference CSV as column → value maps.
