@@ -1,4 +1,4 @@
-//! Whole crossings with the solver's common cases. Target (issue 2): ≤ 50 ns per step for one
+//! Whole crossings with the solver's common cases. Target: ≤ 50 ns per step for one
 //! mode and one MF or SMD pedestrian. Criterion's element throughput is steps per second.
 //!
 //! The shapes are tabulated once before timing (`ModeShape::Sampled`), as the study runner

@@ -17,7 +17,7 @@ use stride::solver::bipedal::{
 };
 use stride::structure::Surface;
 
-/// The 3.8 s of the straightforward Python implementation (issue 3).
+/// The 3.8 s a straightforward Python implementation takes for the same gait (the reference).
 const PYTHON_S: f64 = 3.8;
 
 /// The benchmarked walker: Table A.4 slow crossing 1, BM1, given initial conditions.

@@ -1,4 +1,4 @@
-//! Runner benchmarks (issue 4), run with `cargo bench --bench runner`; writes a report to
+//! Runner benchmarks, run with `cargo bench --bench runner`; writes a report to
 //! `target/stride-bench-runner.md`:
 //! - scale: a 1 000 000-run study of a cheap model (MF on a short one-mode bridge): runs/s and
 //!   the peak resident memory of `stride run` (target < 300 MB);

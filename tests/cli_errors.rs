@@ -1,5 +1,5 @@
 //! Bad input: every class of error exits with code 2 and names the file, line, column and
-//! key path (issue 2, "Study file" requirements).
+//! key path (docs/study-format.md, "Errors").
 
 use std::path::PathBuf;
 use std::process::Command;

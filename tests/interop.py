@@ -1,4 +1,4 @@
-"""Read stride outputs with pyarrow, polars and DuckDB (issue 4, "Interop test in CI").
+"""Read stride outputs with pyarrow, polars and DuckDB (the interop test that .ci/run runs).
 
 Usage: python3 tests/interop.py SHIPPED_DIR MC_DIR
   SHIPPED_DIR  output folder of a shipped study (row counts, column types, provenance)

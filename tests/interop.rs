@@ -1,4 +1,4 @@
-//! pandas/polars/DuckDB interop (issue 4): run a shipped study and a Monte Carlo study, then
+//! pandas/polars/DuckDB interop: run a shipped study and a Monte Carlo study, then
 //! read their outputs with pyarrow, polars and DuckDB (`tests/interop.py`). `.ci/run` installs
 //! those from PyPI; without them the test is skipped locally and fails in CI.
 

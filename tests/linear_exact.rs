@@ -1,5 +1,5 @@
 //! The exact-propagator integrator against RK4 and a closed form: equal accuracy on the
-//! thesis crossings (issue 2: a_max within 0.1 % of RK4 at dt 1e-4).
+//! thesis crossings (a_max within 0.1 % of RK4 at dt 1e-4).
 
 mod linear_support;
 

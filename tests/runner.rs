@@ -1,4 +1,4 @@
-//! The runner at scale (issue 4): determinism across thread and shard counts, stable random
+//! The runner at scale: determinism across thread and shard counts, stable random
 //! streams, resume after a kill at random moments, Monte Carlo sanity.
 
 use std::path::{Path, PathBuf};

@@ -109,13 +109,13 @@ fn moving_surface_phase() {
 }
 
 /// Table A.4: BM1 DLF1 within 0.02 on ≥ 32/34 rows and max force within 3 % on ≥ 30/34;
-/// BM2 f_s within 0.04 Hz and DLF1 within 0.02 on ≥ 29/34 rows (issue 3).
+/// BM2 f_s within 0.04 Hz and DLF1 within 0.02 on ≥ 29/34 rows.
 #[test]
 fn vsimulator_ts1_calibrated() {
     assert_table_a4_counts(&check("vsimulator-ts1-calibrated.yaml"));
 }
 
-/// Table A.4's counts (issue 3): BM1 DLF1 on ≥ 32 of 34 rows and max force on ≥ 30; BM2 f_s and
+/// Table A.4's counts: BM1 DLF1 on ≥ 32 of 34 rows and max force on ≥ 30; BM2 f_s and
 /// DLF1 together on ≥ 29.
 fn assert_table_a4_counts(rows: &[CheckRow]) {
     let mut pass: BTreeMap<(String, String), usize> = BTreeMap::new();

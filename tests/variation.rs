@@ -1,4 +1,4 @@
-//! Issue 4 inputs beyond independent draws: correlated pairs (Gaussian copula), `expr`
+//! Inputs beyond independent draws: correlated pairs (Gaussian copula), `expr`
 //! scalars of other values of the run, and groups walking in step or with random phases.
 
 use std::path::Path;
@@ -152,8 +152,8 @@ fn correlation_leaves_other_streams_alone() {
     );
 }
 
-/// An expression reads a case column that sets no key (DESIGN.md `{ expr: "0.8 * v_exp" }`)
-/// and a random draw of the same run, per run and per stream member.
+/// An expression reads a case column that sets no key (docs/study-format.md
+/// `{ expr: "0.8 * v_exp" }`) and a random draw of the same run, per run and per stream member.
 #[test]
 fn expressions_follow_the_values_they_read() {
     let text = r#"study: expr
