@@ -5,7 +5,7 @@ description: >
   Aberfeldy footbridge (Table 18; mode shape Eq. 44 with x from the first tower), every SMD
   parameter set of Table 25 and the moving force. PACING ASSUMPTION: the thesis fed a
   measured, varying pacing rate that is not published; this study walks at a constant
-  f_s = 1.56 Hz (Table 18's average), so Table 25 is a loose check (±20 %, MODELS.md).
+  f_s = 1.56 Hz (Table 18's average), so Table 25 is a loose check (±20 %, see docs/findings.md).
   To use a measured history, add `pacing: { csv: pacing.csv }` (columns t, fs) to a cohort.
 seed: 20261213
 solver: { dt: 0.001, integrator: rk4 }

@@ -3,11 +3,11 @@ study: vsimulator-ts1-calibrated
 description: >
   Test subject TS1 (71.7 kg, Table 20) walking on rigid ground with the calibrated BM1 and BM2
   parameters of all 34 crossings of thesis Table A.4 (slow, normal, free, fast). Each row is a
-  case (studies/cases/table_a4_ts1.csv, transcribed from ../shared/reference/tableA4_ts1_calibrated.csv,
+  case (studies/cases/table_a4_ts1.csv, transcribed from data/thesis/tableA4_ts1_calibrated.csv,
   k_leg in N/m and ξ as fractions). BM1 walks at the tabulated v with fixed step length
-  d_s = v / f_s (MODELS.md); BM2 starts at the tabulated ẋ0 with E0 = the initial energy of
-  Eq. 30 (`energy: initial`, MODELS.md: the printed E0 does not reproduce the gait).
-  Published values: target DLF1 and f_s, and the BM1 single-foot max force. The issue's bar is
+  d_s = v / f_s (docs/models.md); BM2 starts at the tabulated ẋ0 with E0 = the initial energy
+  of Eq. 30 (`energy: initial`; docs/models.md: the printed E0 does not reproduce the gait).
+  Published values: target DLF1 and f_s, and the BM1 single-foot max force. The bar is
   32/34 rows for BM1 DLF1, 30/34 for max force, 29/34 for BM2 (f_s and DLF1): a few rows are
   expected to miss, and `stride check` reports them.
 seed: 20261213

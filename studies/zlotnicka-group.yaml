@@ -5,7 +5,7 @@ description: >
   moving force (MF) against SMD (Silva & Pimentel 2011), thesis Section 4.1.1 and Fig. 45.
   Structure: Tables 19 and 28 (modal mass 22 205.8 kg, fn 2.07 Hz) with 2.5 % damping;
   mode shape Eq. 45 on the first 34 m span, mirrored antisymmetrically onto the second
-  (MODELS.md: Eq. 45 as printed diverges beyond ~31 m). Response 16 m from the edge.
+  (docs/models.md: Eq. 45 as printed diverges beyond ~31 m). Response 16 m from the edge.
 seed: 20261213
 solver: { dt: 0.001, integrator: rk4 }
 
@@ -45,7 +45,7 @@ scenarios:
     pedestrians: [{ cohort: smd, count: { grid: [2, 4, 8, 16] } }]
 
 expect:
-  # Fig. 45: MF peak 0.29 m/s² for 2 pedestrians and 2.3 for 16 (MODELS.md), within 5 %.
+  # Fig. 45: MF peak 0.29 m/s² for 2 pedestrians and 2.3 for 16 (read off the figure), within 5 %.
   - { scenario: mf, at: { scenarios.mf.pedestrians.0.count: 2 }, metric: a_max_p16, value: 0.29, rel_tol: 0.05, source: "Fig. 45" }
   - { scenario: mf, at: { scenarios.mf.pedestrians.0.count: 16 }, metric: a_max_p16, value: 2.32, rel_tol: 0.05, source: "Fig. 45" }
   # SMD at N = 2 within 5 % of MF; at N = 16 20–30 % below MF (1.624–1.856 m/s²).

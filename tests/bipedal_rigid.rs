@@ -71,7 +71,7 @@ fn table_a4_bm1_with(integrator: GaitIntegrator) {
     assert!(force_ok >= 30, "max force within 3 % on {force_ok}/34 rows");
 }
 
-/// Table A.4 BM2 columns, E0 = initial energy (MODELS.md): f_s within 0.04 Hz and DLF1 within
+/// Table A.4 BM2 columns, E0 = initial energy (docs/models.md): f_s within 0.04 Hz and DLF1 within
 /// 0.02 on ≥ 29 of 34 rows. The printed E0 column is run too and reported (not asserted).
 #[test]
 fn table_a4_bm2() {
@@ -124,7 +124,8 @@ fn table_a4_bm2_with(integrator: GaitIntegrator) {
     assert!(ok >= 29, "BM2 hits f_s and DLF1 on {ok}/34 rows");
 }
 
-/// Table 42 set 3: DLF1 0.24 ± 0.01, converged θ0 68.78° ± 0.3°, ż0 −0.24 (MODELS.md −0.244).
+/// Table 42 set 3: DLF1 0.24 ± 0.01, converged θ0 68.78° ± 0.3°, ż0 −0.24 (docs/findings.md:
+/// −0.244).
 #[test]
 fn table42_set3_converged() {
     for integrator in INTEGRATORS {
@@ -205,7 +206,7 @@ fn dlf1_time_step_converged() {
 
 /// Undamped walk over ~10 steps at dt 1e-4: BM2 without control conserves Eq. 30 to 1e-6
 /// relative; BM1 conserves Eq. 30 minus the work of its constant-speed constraint, while
-/// Eq. 30 alone drifts (MODELS.md: ~2 % within a step).
+/// Eq. 30 alone drifts (docs/models.md: ~2 % within a step).
 #[test]
 fn undamped_energy_balance() {
     let rows = read_table("tableA4_ts1_calibrated.csv");

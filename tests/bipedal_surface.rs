@@ -12,7 +12,7 @@ use stride::solver::bipedal::{
 };
 use stride::structure::{SineMotion, Surface};
 
-/// Table 40 set 2 (BM2, printed E0 828.13 J is replaced by the initial energy, MODELS.md).
+/// Table 40 set 2 (BM2, printed E0 828.13 J is replaced by the initial energy, docs/models.md).
 fn table40_set2(foot_placement: FootPlacement) -> BipedalParams {
     BipedalParams {
         dof: Dof::Two,

@@ -1,5 +1,5 @@
 //! Whole crossings of the thesis' footbridges with MF and SMD pedestrians (Sec. 4.1.1,
-//! MODELS.md "Structures used by the thesis").
+//! docs/models.md "Structures").
 
 mod linear_support;
 
@@ -40,9 +40,10 @@ fn within(name: &str, ours: f64, reference: f64, rel: f64) {
     );
 }
 
-/// MODELS.md: an independent implementation at constant f_s = 1.56 Hz, dt 1e-3, a_rms over the
-/// main-span passage gets MF a_max 2.15, a_rms 0.86 and SMD (Silva & Pimentel) 2.52, 1.05 m/s².
-/// Within 3 %. (Table 25's 2.40 / 2.15 used a measured, unpublished varying pacing rate.)
+/// docs/findings.md: an independent implementation at constant f_s = 1.56 Hz, dt 1e-3, a_rms
+/// over the main-span passage gets MF a_max 2.15, a_rms 0.86 and SMD (Silva & Pimentel) 2.52,
+/// 1.05 m/s². Within 3 %. (Table 25's 2.40 / 2.15 used a measured, unpublished varying pacing
+/// rate.)
 #[test]
 fn aberfeldy_constant_pacing_matches_independent_implementation() {
     let (mf, smd) = aberfeldy_pair(1.56, 1e-3);
@@ -52,7 +53,7 @@ fn aberfeldy_constant_pacing_matches_independent_implementation() {
     within("Aberfeldy SMD a_rms", smd.a_rms_mps2, 1.05, 0.03);
 }
 
-/// Table 25 as the loose check MODELS.md allows (±20 %, pacing assumption stated above):
+/// Table 25 as the loose check of docs/findings.md (±20 %, pacing assumption stated above):
 /// MF a_max 2.40, Silva & Pimentel a_max 2.15.
 #[test]
 fn aberfeldy_table25_loose() {
@@ -75,8 +76,8 @@ fn aberfeldy_step_convergence() {
     );
 }
 
-/// MODELS.md: with constant pacing SMD < MF appears only for f_s ≥ ~1.575 Hz: the body's added
-/// mass lowers the coupled frequency from 1.59 Hz towards 1.56 Hz.
+/// docs/findings.md: with constant pacing SMD < MF appears only for f_s ≥ ~1.575 Hz: the
+/// body's added mass lowers the coupled frequency from 1.59 Hz towards 1.56 Hz.
 #[test]
 fn aberfeldy_smd_below_mf_only_near_fn() {
     for fs in [1.56, 1.575, 1.59] {
@@ -93,7 +94,7 @@ fn aberfeldy_smd_below_mf_only_near_fn() {
     }
 }
 
-/// Fig. 45 (Sec. 4.1.1.2; MODELS.md): N fully synchronised pedestrians of 72.3 kg, DLF 0.273,
+/// Fig. 45 (Sec. 4.1.1.2; docs/models.md): N fully synchronised pedestrians of 72.3 kg, DLF 0.273,
 /// 1.51 m/s, f_s 2.07 Hz on Złotnicka. MF peak 0.29 m/s² at N = 2 and 2.32 at N = 16
 /// (within 5 %) and linear in N; SMD (Silva & Pimentel at 72.3 kg, 2.07 Hz) 20–30 % below MF
 /// at N = 16 (thesis: 25 %) and within 5 % of MF at N = 2.

@@ -86,7 +86,7 @@ fn range_over_fs(law: SmdLaw, figure: impl Fn(&SmdBody) -> f64) -> Span {
 }
 
 /// Table 25: the regression laws at M = 80 kg over the crossing's pacing rates
-/// f_s = 1.53–1.57 Hz (reference README) span the printed m_p, ξ_p and f_np ranges.
+/// f_s = 1.53–1.57 Hz (data/thesis/README.md) span the printed m_p, ξ_p and f_np ranges.
 /// Tolerance: each end within half a unit of the printed last digit (±0.005 kg, ±0.005 %,
 /// ±0.005 Hz).
 #[test]

@@ -1,4 +1,4 @@
-//! Gait figures of a bipedal walk (MODELS.md "Gait figures", Section 4.2, Fig. 38).
+//! Gait figures of a bipedal walk (docs/models.md "Gait figures", Section 4.2, Fig. 38).
 //!
 //! Everything is measured over the *steady* steps: the touch-downs (TDs) after a transient,
 //! from the first to the last one, so Fourier amplitudes cover an integer number of TD-to-TD
@@ -6,7 +6,7 @@
 
 use std::f64::consts::PI;
 
-/// Default transient skipped before the steady steps, s (MODELS.md).
+/// Default transient skipped before the steady steps, s (docs/models.md "Gait figures").
 pub const DEFAULT_TRANSIENT_S: f64 = 5.0;
 
 /// A leg whose axial force falls below this fraction of the body weight (tension) makes the
@@ -89,8 +89,8 @@ pub struct GaitTrace<'a> {
     pub steady_from_s: f64,
 }
 
-/// Gait figures over the steady steps (DESIGN.md "Outputs": `fs`, `v`, `step_length`,
-/// `dlf1`..`dlf4`, `grf_max`, `ds_duration`, `td_phase`, `gait_valid`).
+/// Gait figures over the steady steps (docs/study-format.md "pedestrians": `fs`, `v`,
+/// `step_length`, `dlf1`..`dlf4`, `grf_max`, `ds_duration`, `td_phase`, `gait_valid`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct GaitMetrics {
     /// Number of whole steady steps N used.

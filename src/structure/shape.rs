@@ -78,7 +78,7 @@ pub enum ModeShape {
     /// Piecewise-linear through (x, φ) points sorted by x; constant beyond the ends.
     Table(Vec<(f64, f64)>),
     /// `shape(x)` for x ≤ about, `−shape(2·about − x)` beyond: an antisymmetric continuation
-    /// (used for Złotnicka's first mode, MODELS.md "Structures used by the thesis").
+    /// (used for Złotnicka's first mode, docs/models.md "Structures").
     Mirror { about_m: f64, shape: Box<ModeShape> },
     /// Already sampled (a study tabulates each declared shape once, not per run).
     Sampled(ShapeTable),
@@ -194,7 +194,7 @@ impl ShapeTable {
 mod tests {
     use super::*;
 
-    /// Eq. 44 (Aberfeldy) peaks at −1.026 at x = 31.881 m (reference/mode_shapes.md).
+    /// Eq. 44 (Aberfeldy) peaks at −1.026 at x = 31.881 m (docs/models.md "Structures").
     #[test]
     fn aberfeldy_eq44_minimum() {
         let e = ShapeExpr::parse("0.11867 - 1845.64/(4*pi*(x-31.881)^2 + 513.413*pi)").unwrap();

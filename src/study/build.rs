@@ -1056,7 +1056,7 @@ fn pacing_points(p: &PacingSpec, dir: &Path) -> Result<Vec<(f64, f64)>, RunError
     }
 }
 
-/// The bipedal pedestrians of a scenario in this run (keys of DESIGN.md `model: bipedal:`).
+/// The bipedal pedestrians of a scenario in this run (keys of docs/study-format.md "Bipedal").
 /// A `law` supplies L_p, k_leg, ξ and θ0 from mass, height and speed (Tables 14–16); keys
 /// written next to it override the law's values. Law validity warnings are returned.
 pub fn bipedal_pedestrians(

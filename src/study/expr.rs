@@ -1,5 +1,5 @@
-//! `{ expr: "..." }` scalars: a value computed from other values of the same run (DESIGN.md
-//! "Variation is written where the value is used"), e.g. `speed: { expr: "0.8 * v_exp" }`
+//! `{ expr: "..." }` scalars: a value computed from other values of the same run
+//! (docs/study-format.md "Expressions"), e.g. `speed: { expr: "0.8 * v_exp" }`
 //! with `v_exp` a case column, or a speed that follows a drawn step frequency.
 //!
 //! A name in an expression is looked up from the expression's own place outwards: inside

@@ -692,7 +692,8 @@ fn parse_error(path: &Path, text: &str, e: &serde_saphyr::Error) -> StudyError {
     );
     let mut err = StudyError::new(path, loc, key, message).with_source(text);
     if raw.contains("unknown field") {
-        err = err.help("check the spelling; DESIGN.md and `stride schema` list every key");
+        err =
+            err.help("check the spelling; docs/study-format.md and `stride schema` list every key");
     } else if raw.contains("expected u32") || raw.contains("invalid u32") {
         err = err
             .help("this key takes a whole number (e.g. 4), or a grid or choice of whole numbers");

@@ -2,8 +2,7 @@
 //!
 //! Every scalar of a study file is a [`Param`]. It is parsed as an externally tagged map
 //! (`{ grid: [...] }`, `{ normal: { mean, sd } }`) with its own source location, so a typo
-//! or a bad value points at its own line (DESIGN.md "Variation is written where the value
-//! is used").
+//! or a bad value points at its own line (docs/study-format.md "Variation").
 
 use super::located::Loc;
 use rand::Rng;

@@ -1,4 +1,4 @@
-//! The study file as written (DESIGN.md "Study file"): serde types with every scalar a
+//! The study file as written (docs/study-format.md): serde types with every scalar a
 //! [`Param`], parsed with `deny_unknown_fields` so a typo points at its own line.
 
 use super::located::Loc;
@@ -359,7 +359,7 @@ pub struct SmdSpec {
     pub natural_frequency: Option<Param<f64>>,
 }
 
-/// BM1/BM2 keys exactly as DESIGN.md writes them.
+/// BM1/BM2 keys as docs/study-format.md "Bipedal" lists them.
 #[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BipedalSpec {

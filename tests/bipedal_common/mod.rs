@@ -11,7 +11,7 @@ pub fn reference(name: &str) -> String {
     concat!(env!("CARGO_MANIFEST_DIR"), "/data/thesis/").to_string() + name
 }
 
-/// Rows of a reference CSV as column → value maps.
+/// Rows of a published table (CSV) as column → value maps.
 pub fn read_table(name: &str) -> Vec<HashMap<String, String>> {
     let mut reader = csv::Reader::from_path(reference(name)).expect("reference table");
     let headers = reader.headers().expect("headers").clone();

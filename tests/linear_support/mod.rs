@@ -1,5 +1,5 @@
 //! The thesis' footbridges and pedestrian groups, shared by `tests/linear_crossings.rs` and
-//! `benches/crossing.rs` (MODELS.md "Structures used by the thesis").
+//! `benches/crossing.rs` (docs/models.md "Structures").
 
 use stride::pedestrian::linear::{Body, Harmonic, LinearPedestrian, Pacing, SmdLaw};
 use stride::structure::{Mode, ModeShape, ResponsePoint, ShapeExpr, Structure};
@@ -23,7 +23,7 @@ pub fn aberfeldy() -> Structure {
     }
 }
 
-/// Złotnicka, Tables 19/28 and MODELS.md: 22 205.8 kg, f_n 2.07 Hz, ζ 2.5 %, 68 m, Eq. 45 on
+/// Złotnicka, Tables 19/28 and docs/models.md: 22 205.8 kg, f_n 2.07 Hz, ζ 2.5 %, 68 m, Eq. 45 on
 /// 0–34 m mirrored antisymmetrically, response 16 m from the edge.
 pub fn zlotnicka() -> Structure {
     let eq45 = vec![

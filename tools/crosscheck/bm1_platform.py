@@ -1,8 +1,8 @@
 """Independent, straightforward BM1 (1 DOF DBIP, constant xdot) on a moving surface: a numpy
 cross-check of stride's Rust solver (docs/findings.md, "Moving surface"), written from the
-thesis and MODELS.md, not from the Rust code.
+thesis and docs/models.md, not from the Rust code.
 
-Thesis Eqs. 18-28, 32-38 with the MODELS.md conventions:
+Thesis Eqs. 18-28, 32-38 with the docs/models.md conventions:
   * leg = force vector foot -> CoM, L = |CoM - foot|, Ldot = d/dt L (foot vertical velocity
     ydot enters), axial force P = -(k (L - Lp) + c Ldot), c = alpha c_leg (leading),
     (1 - alpha) c_leg (trailing), vertical GRF = P sin(theta) = P (z - y)/L.

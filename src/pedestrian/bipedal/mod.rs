@@ -2,7 +2,7 @@
 //! Eq. 32/43) and BM2 (2 DOF with energy control, Eqs. 22, 29–31, 39, 42), Section 2.4.2.
 //!
 //! Each leg is a massless spring k_leg in parallel with a time-varying damper, written as a force
-//! vector from its foot point to the centre of mass (MODELS.md "DBIP bipedal models"). This is
+//! vector from its foot point to the centre of mass (docs/models.md "Bipedal models"). This is
 //! equivalent to the matrix form of Eqs. 22–28 and 39–43 with the printed sign typos resolved,
 //! and it needs no special cases for moving or coupled surfaces: the foot's vertical position
 //! and velocity simply enter the leg vector (Eqs. 36–41).
@@ -24,7 +24,7 @@ pub enum Dof {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Energy {
     /// E0 = E of the initial state by Eq. 30 (default: the printed E0 of Table A.4 does not
-    /// reproduce the tabulated gait, this does; MODELS.md).
+    /// reproduce the tabulated gait, this does; docs/models.md).
     Initial,
     /// E0 given, J.
     Joules(f64),
@@ -132,7 +132,7 @@ impl BipedalParams {
     }
 }
 
-/// Force of one leg on the centre of mass (Eqs. 26–28, MODELS.md sign conventions).
+/// Force of one leg on the centre of mass (Eqs. 26–28, signs of docs/models.md "Leg forces").
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LegForce {
     /// Leg length L = |CoM − foot|, m (Eqs. 25, 36, 40).
@@ -142,7 +142,7 @@ pub struct LegForce {
     /// Horizontal component on the CoM, N (forward positive).
     pub fx_n: f64,
     /// Vertical component on the CoM = vertical GRF of the leg P sin θ, N (Eq. 26 with the
-    /// sign of MODELS.md); the surface is loaded by its reaction −fz.
+    /// sign of docs/models.md); the surface is loaded by its reaction −fz.
     pub fz_n: f64,
 }
 
@@ -239,7 +239,7 @@ pub fn leg_force(
 
 /// Damping transition α (Eq. 20) of one double support: 0 at touch-down, 1 when the trailing
 /// leg reaches L_p, with L_t0 the trailing-leg length at touch-down, clipped to [0, 1]
-/// (MODELS.md). 1 / (L_p − L_t0) is kept because α is evaluated at every RK4 stage.
+/// (docs/models.md). 1 / (L_p − L_t0) is kept because α is evaluated at every RK4 stage.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DampingTransition {
     at_td_m: f64,

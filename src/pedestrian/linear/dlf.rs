@@ -26,7 +26,8 @@ pub enum DlfLaw {
     DangZivanovic2015,
 }
 
-/// Polynomial Σ c_k f^k, coefficients from k = 0 (Table 10 expanded, reference CSV c0..c3).
+/// Polynomial Σ c_k f^k, coefficients from k = 0 (Table 10 expanded, as the c0..c3 columns
+/// of data/thesis/table10_dlf_proposals.csv).
 fn poly(coefficients: &[f64], f: f64) -> f64 {
     coefficients.iter().rev().fold(0.0, |acc, &c| acc * f + c)
 }
@@ -117,8 +118,8 @@ mod tests {
         assert_eq!(DlfLaw::from_name("setra"), None);
     }
 
-    /// Reference README / thesis Sec. 4.2 text: the mean DLF_1 of the eight non-Sétra laws of
-    /// Table 10 at 1.56 Hz is 0.216 (printed 0.22). Tolerance 5e-4 (three printed decimals).
+    /// data/thesis/README.md and the thesis' Sec. 4.2 text: the mean DLF_1 of the eight
+    /// non-Sétra laws of Table 10 at 1.56 Hz is 0.216 (printed 0.22). Tolerance 5e-4 (three printed decimals).
     #[test]
     fn mean_non_setra_dlf1_at_1_56_hz() {
         let sum: f64 = DlfLaw::ALL

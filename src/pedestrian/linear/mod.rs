@@ -1,8 +1,8 @@
 //! Linear pedestrians: the moving force (MF, Eqs. 3–6) and the spring–mass–damper (SMD) body
 //! of Pfeil et al. (2014) (Eqs. 9–12), walking at constant speed along a structure.
 //!
-//! Sign convention (MODELS.md "Axes and signs"): the force F(t) of Eq. 3 is the ground reaction
-//! on the pedestrian, upward; the structure carries its reaction, −F(t), downward.
+//! Sign convention (docs/models.md "Axes and signs"): the force F(t) of Eq. 3 is the ground
+//! reaction on the pedestrian, upward; the structure carries its reaction, −F(t), downward.
 
 mod dlf;
 mod pacing;
@@ -97,7 +97,7 @@ pub enum Body {
 }
 
 /// A group of `count` identical, fully synchronised pedestrians at one point, walking at
-/// constant speed: one oscillator with N·m_p, N·c_p, N·k_p carrying N·F (MODELS.md "SMD").
+/// constant speed: one oscillator with N·m_p, N·c_p, N·k_p carrying N·F (docs/models.md "SMD").
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinearPedestrian {
     /// Total mass M of one pedestrian (W = M g, Eq. 3), kg.

@@ -1,5 +1,6 @@
 //! Pacing rate f_s of a linear pedestrian, constant or a measured history ("step losing",
-//! Sections 4.1.1–4.1.2), and the load phase φ(τ) = 2π ∫₀^τ f_s dτ' (MODELS.md "Moving force").
+//! Sections 4.1.1–4.1.2), and the load phase φ(τ) = 2π ∫₀^τ f_s dτ' (docs/models.md
+//! "Moving force").
 //! τ is the pedestrian's own time, τ = t − enter_at.
 
 use std::f64::consts::TAU;

@@ -1,7 +1,7 @@
 //! Coupled modal integrator for MF/SMD pedestrians: all modes and all pedestrian DOFs of the
 //! Pfeil et al. (2014) system, Eqs. 11–17, integrated together at a fixed step.
 //!
-//! Per mode i and SMD group p, with z and y upward (MODELS.md "Axes and signs"), so the
+//! Per mode i and SMD group p, with z and y upward (docs/models.md "Axes and signs"), so the
 //! structure carries −F(t):
 //!
 //! - structure: m_i ÿ_i + c_i ẏ_i + k_i y_i = Σ_p φ_i(x_p) [c_p (u̇_p − u̇_s) + k_p (u_p − u_s) − F_p(t)]
@@ -40,7 +40,7 @@ pub enum Integrator {
 /// How to integrate one run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolverSettings {
-    /// Fixed time step h, s (1e-3 reproduces the thesis figures, MODELS.md).
+    /// Fixed time step h, s (1e-3 reproduces the thesis figures, docs/findings.md).
     pub dt_s: f64,
     /// Time-stepping scheme.
     pub integrator: Integrator,
