@@ -63,12 +63,24 @@ fn no_file_refers_outside_the_repository() {
             }
         }
     }
-    assert!(hits.is_empty(), "references outside the repository:\n{}", hits.join("\n"));
+    assert!(
+        hits.is_empty(),
+        "references outside the repository:\n{}",
+        hits.join("\n")
+    );
 }
 
 /// Top-level folders whose paths, written in any text, must exist.
 const FOLDERS: [&str; 9] = [
-    "benches/", "data/", "docs/", "examples/", "schemas/", "src/", "studies/", "tests/", "tools/",
+    "benches/",
+    "data/",
+    "docs/",
+    "examples/",
+    "schemas/",
+    "src/",
+    "studies/",
+    "tests/",
+    "tools/",
 ];
 
 /// A character that can continue a path written in text.
@@ -86,7 +98,9 @@ fn named_paths(text: &str) -> Vec<(usize, &str)> {
             if text[..at].chars().next_back().is_some_and(path_char) {
                 continue;
             }
-            let len = text[at..].find(|c| !path_char(c)).unwrap_or(text.len() - at);
+            let len = text[at..]
+                .find(|c| !path_char(c))
+                .unwrap_or(text.len() - at);
             found.push((at, text[at..at + len].trim_end_matches(['.', '-'])));
         }
     }
@@ -103,7 +117,11 @@ fn every_named_repository_path_exists() {
             }
         }
     }
-    assert!(missing.is_empty(), "paths that do not exist:\n{}", missing.join("\n"));
+    assert!(
+        missing.is_empty(),
+        "paths that do not exist:\n{}",
+        missing.join("\n")
+    );
 }
 
 /// Targets of the Markdown links `[text](target)` in `text` that point into the repository
@@ -133,7 +151,10 @@ fn every_relative_markdown_link_resolves() {
             }
         }
     }
-    assert!(links > 0, "no relative Markdown link found: the scan is not working");
+    assert!(
+        links > 0,
+        "no relative Markdown link found: the scan is not working"
+    );
     assert!(broken.is_empty(), "broken links:\n{}", broken.join("\n"));
 }
 
@@ -151,6 +172,10 @@ fn scanners_find_planted_references() {
     assert_eq!(paths, [nowhere.as_str()]);
     let links: Vec<&str> = link_targets(&text).into_iter().map(|(_, t)| t).collect();
     assert_eq!(links, ["../x.md"]);
-    assert!(named_paths("results/docs/x and src/lib.rs.").iter().any(|(_, p)| *p == "src/lib.rs"));
+    assert!(
+        named_paths("results/docs/x and src/lib.rs.")
+            .iter()
+            .any(|(_, p)| *p == "src/lib.rs")
+    );
     assert_eq!(named_paths("results/docs/x").len(), 0);
 }
