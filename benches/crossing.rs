@@ -7,12 +7,12 @@
 //! - Aberfeldy (Table 18): 63 m at 1.404 m/s ≈ 44.9 s, 44 872 steps at dt 1e-3, MF and SMD.
 //! - Złotnicka group of 16 SMD pedestrians (Fig. 45): 68 m at 1.51 m/s, 45 033 steps.
 //! - Each case with RK4 and, as `<case>_exact`, with the exact propagator (one sample per
-//!   step; within 0.1 % of RK4 at dt 1e-4, tests/linear_exact.rs).
+//!   step; within 0.1 % of RK4 at dt 1e-4, tests/suite/linear_exact.rs).
 //! - A crowd on Aberfeldy: 100 pedestrians (MF and SMD alternating) arriving about every 3 s,
 //!   ≈ 15 on the structure at a time, 345 s: the per-step cost should follow the ≈ 15 on the
 //!   structure, not the 100 created.
 
-#[path = "../tests/linear_support/mod.rs"]
+#[path = "../tests/suite/linear_support/mod.rs"]
 mod linear_support;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};

@@ -1,4 +1,4 @@
-# A cheap Monte Carlo study for the interop and summary tests (tests/interop.rs).
+# A cheap Monte Carlo study for the interop and summary tests (tests/suite/interop.rs).
 study: mc-crowd
 seed: 11
 solver: { dt: 0.002 }

@@ -32,7 +32,7 @@ pub enum Integrator {
     /// load and F_int of Eq. 11 through φ(x_p(t))) taken linear over the step and implicit at
     /// its end (Nigam & Jennings 1969 for piecewise-linear loads). Second order, one sample
     /// per step, and a much shorter dependency chain than RK4; within 0.1 % of RK4 at
-    /// dt/10 on the thesis crossings (tests/linear_exact.rs). The same ω h < 2 limit applies,
+    /// dt/10 on the thesis crossings (tests/suite/linear_exact.rs). The same ω h < 2 limit applies,
     /// for accuracy rather than stability.
     Exact,
 }

@@ -1,8 +1,6 @@
 //! BM1/BM2 on rigid ground against Tables A.4 and 42, plus energy and time-step checks.
 
-mod bipedal_common;
-
-use bipedal_common::*;
+use crate::bipedal_common::*;
 use stride::metrics::gait::GaitMetrics;
 use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};
 use stride::solver::bipedal::{

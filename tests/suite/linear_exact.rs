@@ -1,9 +1,7 @@
 //! The exact-propagator integrator against RK4 and a closed form: equal accuracy on the
 //! thesis crossings (a_max within 0.1 % of RK4 at dt 1e-4).
 
-mod linear_support;
-
-use linear_support::{aberfeldy, group, zlotnicka};
+use crate::linear_support::{aberfeldy, group, zlotnicka};
 use stride::metrics::structural::{PointMetrics, response_metrics};
 use stride::pedestrian::linear::{Harmonic, LinearPedestrian};
 use stride::solver::modal::{Integrator, ModalResponse, SolverSettings, solve};

@@ -3,9 +3,7 @@
 //! within the published tolerances, so the published checks hold for either scheme (they are
 //! also run with both in `bipedal_rigid.rs`).
 
-mod bipedal_common;
-
-use bipedal_common::*;
+use crate::bipedal_common::*;
 use stride::pedestrian::bipedal::{BipedalParams, Dof, FootPlacement};
 use stride::solver::bipedal::{
     BipedalPedestrian, GaitIntegrator, GaitResponse, GaitSettings, InitialConditions,

@@ -1,4 +1,4 @@
-//! The thesis' footbridges and pedestrian groups, shared by `tests/linear_crossings.rs` and
+//! The thesis' footbridges and pedestrian groups, shared by `tests/suite/linear_crossings.rs` and
 //! `benches/crossing.rs` (docs/models.md "Structures").
 
 use stride::pedestrian::linear::{Body, Harmonic, LinearPedestrian, Pacing, SmdLaw};

@@ -1,9 +1,7 @@
 //! Crowds of groups entering at different times: the solver integrates only the groups on the
 //! structure, which must not change the response.
 
-mod linear_support;
-
-use linear_support::{aberfeldy, group, zlotnicka};
+use crate::linear_support::{aberfeldy, group, zlotnicka};
 use stride::pedestrian::linear::LinearPedestrian;
 use stride::solver::modal::{ModalResponse, SolverSettings, solve};
 use stride::structure::Structure;

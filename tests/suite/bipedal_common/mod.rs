@@ -1,5 +1,4 @@
 //! Shared helpers for the bipedal integration tests: reference tables and parameter sets.
-#![allow(dead_code)]
 
 use std::collections::HashMap;
 use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};

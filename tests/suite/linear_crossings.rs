@@ -1,9 +1,7 @@
 //! Whole crossings of the thesis' footbridges with MF and SMD pedestrians (Sec. 4.1.1,
 //! docs/models.md "Structures").
 
-mod linear_support;
-
-use linear_support::{aberfeldy, group, zlotnicka};
+use crate::linear_support::{aberfeldy, group, zlotnicka};
 use stride::metrics::structural::{PointMetrics, response_metrics};
 use stride::pedestrian::linear::LinearPedestrian;
 use stride::solver::modal::{SolverSettings, solve};

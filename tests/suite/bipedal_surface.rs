@@ -1,9 +1,7 @@
 //! BM1/BM2 on a prescribed moving surface (Table 40 set 1, Eqs. 34–38, Fig. 79) and coupled to
 //! the Aberfeldy footbridge (Table 42 set 3, Table 41, Eq. 44, Fig. 91).
 
-mod bipedal_common;
-
-use bipedal_common::{aberfeldy, at_origin, table40_set1, table42_set3};
+use crate::bipedal_common::{aberfeldy, at_origin, table40_set1, table42_set3};
 
 use stride::metrics::gait::GaitMetrics;
 use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};

@@ -1,0 +1,26 @@
+//! stride's integration tests, in one test binary.
+//!
+//! Each module is one area; the published-value checks name their table or equation. One
+//! binary instead of one per file: every test binary links the whole crate with arrow and
+//! parquet, and linking them was most of a fresh `cargo test`. Run one area with
+//! `cargo test --test suite bipedal_rigid::`, or one test by its name.
+
+mod bipedal_common;
+mod linear_support;
+
+mod bipedal_ab4;
+mod bipedal_rigid;
+mod bipedal_surface;
+mod cli_errors;
+mod interop;
+mod linear_crossings;
+mod linear_crowd;
+mod linear_exact;
+mod linear_smd_laws;
+mod linear_solver;
+mod runner;
+mod schema;
+mod series;
+mod shipped;
+mod standalone;
+mod variation;
