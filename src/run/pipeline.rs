@@ -280,7 +280,7 @@ fn solve(
         .iter()
         .map(|m| build::linear_pedestrian(study, scenario, m))
         .collect::<Result<Vec<_>, _>>()?;
-    let integrator = build::modal_integrator(&study.spec.solver.integrator.get(picks))?;
+    let integrator = build::modal_integrator(study.spec.solver.integrator.get(picks))?;
     let settings = SolverSettings {
         dt_s: study.spec.solver.dt.get(picks),
         integrator,
@@ -350,7 +350,7 @@ fn solve_bipedal(
     for w in &warnings {
         tracing::warn!(run = %plan.id_hex(), "{w}");
     }
-    let integrator = build::gait_integrator(&study.spec.solver.integrator.get(picks))?;
+    let integrator = build::gait_integrator(study.spec.solver.integrator.get(picks))?;
     let settings = GaitSettings {
         dt_s: study.spec.solver.dt.get(picks),
         integrator,

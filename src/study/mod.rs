@@ -5,14 +5,18 @@
 //! without materialising the whole run list, so a million-run study costs no memory here.
 
 pub mod build;
+pub mod check;
 pub mod correlate;
 pub mod expr;
 pub mod keypath;
 pub mod located;
+pub mod names;
 pub mod param;
+pub mod shapes;
 pub mod spec;
 pub mod visit;
 
+use check::Bound;
 use located::{Loc, StudyError};
 use param::{Cell, Pick};
 use rand::{RngExt, SeedableRng};
@@ -171,6 +175,7 @@ impl Study {
 
     /// Parse and validate study text (`path` names it in errors and anchors relative files).
     pub fn from_text(path: &Path, text: String) -> Result<Study, StudyError> {
+        // Parse: syntax, types, unknown keys and unknown names fail here, located.
         let mut spec: StudySpec =
             serde_saphyr::from_str(&text).map_err(|e| parse_error(path, &text, &e))?;
         let hash = format!("{:x}", Sha256::digest(text.as_bytes()));
@@ -190,27 +195,29 @@ impl Study {
             }
         }
         // Record every param's path, then turn case columns into case params.
-        spec.visit("", &mut |_| {});
+        spec.visit("", Bound::NONE, &mut |_| {});
         let (cases, case_vars, origin) = match load_cases(path, &text, &mut spec)? {
             Some((c, v, o)) => (Some(c), v, Some(o)),
             None => (None, Vec::new(), None),
         };
 
+        // Check every listed value against its key's bound; give every varying param a slot
+        // and keep the fixed values by path (expressions may read them).
         let mut slots = Vec::new();
         let mut fixed = BTreeMap::new();
         let mut bound_error = None;
-        spec.visit("", &mut |p| {
+        spec.visit("", Bound::NONE, &mut |p| {
             let variation = p.variation();
             let mut cells = p.cells();
             if bound_error.is_none()
-                && let Some(msg) = build::check_bounds(p.path(), &cells)
+                && let Some(msg) = p.bound().check(&cells)
             {
                 // A case value is pointed at in the table, on the first row that breaks it.
                 let in_table = origin.as_ref().zip(cases.as_ref());
                 bound_error = Some(match (in_table, matches!(variation, Variation::Case(_))) {
                     (Some((o, c)), true) => {
                         let row = (0..cells.len())
-                            .find(|&r| build::check_bounds(p.path(), &cells[r..=r]).is_some())
+                            .find(|&r| p.bound().check(&cells[r..=r]).is_some())
                             .unwrap_or(0);
                         o.cell_error(p.path(), row, &c.labels, msg)
                     }
@@ -233,6 +240,7 @@ impl Study {
         if let Some(e) = bound_error {
             return Err(e);
         }
+        // Case columns that set no key are slots too, read by the expressions compiled here.
         let first_var = slots.len();
         slots.extend(case_vars.iter().map(|v| SlotInfo {
             path: v.name.clone(),
@@ -249,6 +257,7 @@ impl Study {
                 e
             }
         })?;
+        // A case column that sets no key and feeds no expression is a typo.
         for (k, v) in case_vars.iter().enumerate() {
             if !exprs.iter().any(|e| e.deps().any(|d| d == first_var + k)) {
                 let msg = format!(
@@ -263,6 +272,7 @@ impl Study {
                     .help("write the dotted path of a value that is set in the study, e.g. cohorts.ts1.speed (the key must be present, even as a placeholder)"));
             }
         }
+        // Correlations join random slots; the sample count multiplies every scenario's runs.
         let copulas = correlations(&spec, &slots).map_err(|(loc, key, msg)| err(loc, &key, msg))?;
         let samples = spec.monte_carlo.samples.value;
         if samples == 0 {
@@ -273,67 +283,10 @@ impl Study {
             ));
         }
 
-        let mut plans = Vec::new();
-        let mut first_run = 0u64;
-        for s in &spec.scenarios {
-            let name = s.name.value.clone();
-            let mut prefixes = vec![
-                "solver.".to_string(),
-                format!("structures.{}.", s.structure.value),
-                format!("scenarios.{name}."),
-            ];
-            prefixes.extend(
-                s.pedestrians
-                    .iter()
-                    .map(|p| format!("cohorts.{}.", p.cohort.value)),
-            );
-            let relevant = |i: &usize| {
-                prefixes
-                    .iter()
-                    .any(|pre| slots[*i].path.starts_with(pre.as_str()))
-            };
-            let ids = with_expr_inputs((0..slots.len()).filter(relevant).collect(), &exprs);
-            let axes: Vec<usize> = ids
-                .iter()
-                .copied()
-                .filter(|&i| matches!(slots[i].variation, Variation::Grid(_)))
-                .collect();
-            let random: Vec<usize> = ids
-                .iter()
-                .copied()
-                .filter(|&i| {
-                    matches!(
-                        slots[i].variation,
-                        Variation::Random(_) | Variation::Choice(..)
-                    )
-                })
-                .collect();
-            let uses_cases = ids
-                .iter()
-                .any(|&i| matches!(slots[i].variation, Variation::Case(_)));
-            let in_order = exprs.iter().map(|e| e.slot).filter(|e| ids.contains(e));
-            let grid: u64 = axes
-                .iter()
-                .map(|&i| grid_len(&slots[i].variation) as u64)
-                .product();
-            let n_cases = if uses_cases {
-                cases.as_ref().map_or(1, |c| c.labels.len() as u64)
-            } else {
-                1
-            };
-            let runs = grid * n_cases * u64::from(samples);
-            plans.push(ScenarioPlan {
-                name,
-                axes,
-                random,
-                exprs: in_order.collect(),
-                uses_cases,
-                runs,
-                first_run,
-            });
-            first_run += runs;
-        }
-        let shapes = build::sample_shapes(path, &text, &spec)?;
+        // Number the runs.
+        let plans = scenario_plans(&spec, &slots, &exprs, cases.as_ref());
+        // Sample the mode shapes once, then check what needs the whole study.
+        let shapes = shapes::sample_shapes(path, &text, &spec)?;
         let study = Study {
             path: path.to_path_buf(),
             text,
@@ -346,7 +299,7 @@ impl Study {
             exprs,
             copulas,
         };
-        build::validate(&study)?;
+        check::validate(&study)?;
         Ok(study)
     }
 
@@ -561,6 +514,79 @@ impl Study {
     }
 }
 
+/// The runs of each scenario: the slots that apply to it (its structure's, its cohorts',
+/// its own, the solver's, and what their expressions read) make its grid axes, random draws
+/// and case rows; runs = grid points × case rows × samples, numbered scenario by scenario.
+fn scenario_plans(
+    spec: &StudySpec,
+    slots: &[SlotInfo],
+    exprs: &[expr::RunExpr],
+    cases: Option<&Cases>,
+) -> Vec<ScenarioPlan> {
+    let samples = spec.monte_carlo.samples.value;
+    let mut plans = Vec::new();
+    let mut first_run = 0u64;
+    for s in &spec.scenarios {
+        let name = s.name.value.clone();
+        let mut prefixes = vec![
+            "solver.".to_string(),
+            format!("structures.{}.", s.structure.value),
+            format!("scenarios.{name}."),
+        ];
+        prefixes.extend(
+            s.pedestrians
+                .iter()
+                .map(|p| format!("cohorts.{}.", p.cohort.value)),
+        );
+        let relevant = |i: &usize| {
+            prefixes
+                .iter()
+                .any(|pre| slots[*i].path.starts_with(pre.as_str()))
+        };
+        let ids = with_expr_inputs((0..slots.len()).filter(relevant).collect(), exprs);
+        let axes: Vec<usize> = ids
+            .iter()
+            .copied()
+            .filter(|&i| matches!(slots[i].variation, Variation::Grid(_)))
+            .collect();
+        let random: Vec<usize> = ids
+            .iter()
+            .copied()
+            .filter(|&i| {
+                matches!(
+                    slots[i].variation,
+                    Variation::Random(_) | Variation::Choice(..)
+                )
+            })
+            .collect();
+        let uses_cases = ids
+            .iter()
+            .any(|&i| matches!(slots[i].variation, Variation::Case(_)));
+        let in_order = exprs.iter().map(|e| e.slot).filter(|e| ids.contains(e));
+        let grid: u64 = axes
+            .iter()
+            .map(|&i| grid_len(&slots[i].variation) as u64)
+            .product();
+        let n_cases = if uses_cases {
+            cases.map_or(1, |c| c.labels.len() as u64)
+        } else {
+            1
+        };
+        let runs = grid * n_cases * u64::from(samples);
+        plans.push(ScenarioPlan {
+            name,
+            axes,
+            random,
+            exprs: in_order.collect(),
+            uses_cases,
+            runs,
+            first_run,
+        });
+        first_run += runs;
+    }
+    plans
+}
+
 /// `ids` with every slot an expression among them reads, directly or through other
 /// expressions (a scenario varies what its expressions read), ascending.
 fn with_expr_inputs(mut ids: Vec<usize>, exprs: &[expr::RunExpr]) -> Vec<usize> {
@@ -686,10 +712,14 @@ fn parse_error(path: &Path, text: &str, e: &serde_saphyr::Error) -> StudyError {
     let first = raw.lines().next().unwrap_or("invalid study file");
     let message = first.split(" at line ").next().unwrap_or(first);
     let message = located::plain_types(message);
-    let key = named_scenario(
+    let mut key = named_scenario(
         text,
         keypath::key_path_at(text, loc.line as usize, loc.column as usize),
     );
+    // A DLF law written as a plain name (`dlf: young-2001`) is the key `dlf.law`.
+    if key.ends_with(".dlf") && message.starts_with("unknown name") {
+        key.push_str(".law");
+    }
     let mut err = StudyError::new(path, loc, key, message).with_source(text);
     if raw.contains("unknown field") {
         err = err.help("check the spelling; DESIGN.md and `stride schema` list every key");
@@ -710,6 +740,7 @@ fn load_cases(
     let Some(cases) = &spec.cases else {
         return Ok(None);
     };
+    // Inline rows: each value located at its row.
     let mut origin = CaseOrigin {
         file: path.to_path_buf(),
         text: text.to_string(),
@@ -729,6 +760,7 @@ fn load_cases(
             .cells
             .push(vec![spec::loc_of(r); r.value.values.len()]);
     }
+    // Or a CSV table: read it, then point errors at its header and fields.
     if let Some(csv_name) = &cases.csv {
         let file = path
             .parent()
@@ -765,6 +797,7 @@ fn load_cases(
         for (i, rec) in rdr.records().enumerate() {
             records.push(rec.map_err(|e| cerr(i as u32 + 2, e.to_string()))?);
         }
+        // The `label` column names the rows; every other column is a key path.
         let label_col = header.iter().position(|h| h == "label");
         // Column of each field on its line, 1-based (exact for unquoted fields).
         let columns_of = |rec: &csv::StringRecord| {
@@ -791,6 +824,7 @@ fn load_cases(
                 (h.to_string(), loc)
             })
             .collect();
+        // One row per record: numbers where they parse, names otherwise.
         for (i, rec) in records.iter().enumerate() {
             let line = i as u32 + 2;
             labels.push(
@@ -817,6 +851,7 @@ fn load_cases(
             );
         }
     }
+    // Every row has one value per column.
     if rows.is_empty() {
         return Err(
             StudyError::new(path, Loc::default(), "cases", "`cases` has no rows").with_source(text),
@@ -837,12 +872,14 @@ fn load_cases(
             ));
         }
     }
+    // Each column becomes the case values of the param it names, or (a plain name) a value
+    // for expressions.
     let mut vars = Vec::new();
     for (j, (col, loc)) in columns.iter().enumerate() {
         let cells: Vec<CellSpec> = rows.iter().map(|v| v[j].clone()).collect();
         let mut found = false;
         let mut failure = None;
-        spec.visit("", &mut |p| {
+        spec.visit("", Bound::NONE, &mut |p| {
             if p.path() == col {
                 found = true;
                 if let Err(e) = p.set_case(&cells) {

@@ -5,6 +5,7 @@
 //! or a bad value points at its own line (DESIGN.md "Variation is written where the value
 //! is used").
 
+use super::check::Bound;
 use super::located::Loc;
 use rand::Rng;
 use rand_distr::{Distribution, LogNormal, Normal, Uniform};
@@ -173,6 +174,8 @@ pub struct Param<T> {
     pub path: String,
     /// Index into a run's picks for varying parameters (set at expansion).
     pub slot: usize,
+    /// The physical bound of its key (set with the path).
+    pub bound: Bound,
 }
 
 impl<T: ParamValue> Param<T> {
@@ -183,6 +186,7 @@ impl<T: ParamValue> Param<T> {
             loc: Loc::default(),
             path: String::new(),
             slot: usize::MAX,
+            bound: Bound::NONE,
         }
     }
 
@@ -280,6 +284,7 @@ impl<'de, T: ParamValue> Deserialize<'de> for Param<T> {
             loc: Loc::from(s.referenced),
             path: String::new(),
             slot: usize::MAX,
+            bound: Bound::NONE,
         })
     }
 }

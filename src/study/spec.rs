@@ -2,7 +2,11 @@
 //! [`Param`], parsed with `deny_unknown_fields` so a typo points at its own line.
 
 use super::located::Loc;
+use super::names::{Grouping, Named, Scheme, SmdSet, TrafficClass};
 use super::param::{Cell, Param, ParamValue};
+use crate::pedestrian::bipedal::{FootPlacement, laws::Law};
+use crate::pedestrian::linear::DlfLaw;
+use crate::solver::bipedal::InitialConditions;
 use schemars::JsonSchema;
 use serde::Deserialize;
 use serde_saphyr::Spanned;
@@ -10,15 +14,6 @@ use std::collections::BTreeMap;
 
 /// A name written in the study (cohort, structure, law), with its location.
 pub type Name = Spanned<String>;
-
-impl ParamValue for String {
-    fn from_f64(_: f64) -> Option<Self> {
-        None
-    }
-    fn cell(&self) -> Cell {
-        Cell::Str(self.clone())
-    }
-}
 
 /// The whole study file.
 #[derive(Debug, Deserialize, JsonSchema)]
@@ -66,15 +61,15 @@ pub struct SolverSpec {
     /// `rk4` (default, every model); `exact` (exact oscillator propagators, MF/SMD runs) or
     /// `ab4` (Adams–Bashforth 4 between gait events, RK4 across them; bipedal runs).
     #[serde(default = "default_integrator")]
-    pub integrator: Param<String>,
+    pub integrator: Param<Scheme>,
 }
 
 fn default_dt() -> Param<f64> {
     Param::fixed(0.001)
 }
 
-fn default_integrator() -> Param<String> {
-    Param::fixed("rk4".into())
+fn default_integrator() -> Param<Scheme> {
+    Param::fixed(Scheme::Rk4)
 }
 
 impl Default for SolverSpec {
@@ -254,7 +249,7 @@ pub enum DlfSpec {
     /// Explicit amplitudes per harmonic.
     Values(Vec<Param<f64>>),
     /// A Table 10 law by name.
-    Law(Param<String>),
+    Law(Param<DlfLaw>),
 }
 
 impl JsonSchema for DlfSpec {
@@ -263,10 +258,11 @@ impl JsonSchema for DlfSpec {
     }
     fn json_schema(g: &mut schemars::SchemaGenerator) -> schemars::Schema {
         let values = g.subschema_for::<Vec<Param<f64>>>();
-        let law = g.subschema_for::<Param<String>>();
+        let law = g.subschema_for::<Param<DlfLaw>>();
+        let name = g.subschema_for::<DlfLaw>();
         schemars::json_schema!({
             "description": "DLF amplitude per harmonic ([0.27, 0.1]), a Table 10 law name (young-2001), or { law: NAME-or-grid }",
-            "anyOf": [values, { "type": "string" }, { "type": "object", "properties": { "law": law }, "required": ["law"], "additionalProperties": false }]
+            "anyOf": [values, name, { "type": "object", "properties": { "law": law }, "required": ["law"], "additionalProperties": false }]
         })
     }
 }
@@ -281,7 +277,9 @@ impl<'de> Deserialize<'de> for DlfSpec {
                 f.write_str("a list of DLFs per harmonic ([0.27, 0.1]), a law name (young-2001), or { law: ... }")
             }
             fn visit_str<E: de::Error>(self, v: &str) -> Result<DlfSpec, E> {
-                Ok(DlfSpec::Law(Param::fixed(v.to_string())))
+                <DlfLaw as Named>::from_name(v)
+                    .map(|law| DlfSpec::Law(Param::fixed(law)))
+                    .map_err(E::custom)
             }
             fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<DlfSpec, A::Error> {
                 let mut out = Vec::new();
@@ -293,7 +291,7 @@ impl<'de> Deserialize<'de> for DlfSpec {
             fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<DlfSpec, A::Error> {
                 match map.next_key::<String>()?.as_deref() {
                     Some("law") => {
-                        let law = map.next_value::<Param<String>>()?;
+                        let law = map.next_value::<Param<DlfLaw>>()?;
                         if let Some(k) = map.next_key::<String>()? {
                             return Err(de::Error::unknown_field(&k, &["law"]));
                         }
@@ -341,7 +339,7 @@ pub struct EmptySpec {}
 pub struct SmdSpec {
     /// Named set of Tables 12–13.
     #[serde(default)]
-    pub parameters: Option<Param<String>>,
+    pub parameters: Option<Param<SmdSet>>,
     /// Body modal mass m_p, kg.
     #[serde(default)]
     pub mass: Option<Param<f64>>,
@@ -388,13 +386,13 @@ pub struct BipedalSpec {
     pub energy: Option<Param<EnergyValue>>,
     /// `fixed_step_length` (default) or `fixed_attack_angle`.
     #[serde(default)]
-    pub foot_placement: Option<Param<String>>,
+    pub foot_placement: Option<Param<FootPlacement>>,
     /// `given` (default) or `converge` (walk on rigid ground until the TD state repeats).
     #[serde(default)]
-    pub initial_conditions: Option<Param<String>>,
+    pub initial_conditions: Option<Param<InitialConditions>>,
     /// A parameter law instead of values (Tables 14–16).
     #[serde(default)]
-    pub law: Option<Param<String>>,
+    pub law: Option<Param<Law>>,
 }
 
 /// BM2 target energy E0: `initial` (Eq. 30 at t = 0, the default) or a value in joules.
@@ -496,7 +494,7 @@ pub struct PedestrianSpec {
     /// How the `count` walk: `synchronised` (default, in step) or `random_phase` (each
     /// with its own gait phase, uniform on 0–360°).
     #[serde(default)]
-    pub group: Option<Param<String>>,
+    pub group: Option<Param<Grouping>>,
     /// Entry time, s (for a stream: arrivals start after it).
     #[serde(default = "zero")]
     pub enter_at: Param<f64>,
@@ -516,7 +514,7 @@ pub struct StreamSpec {
     pub density: Option<Param<f64>>,
     /// Traffic class instead of a density: hivoss-tc2..tc5, setra-i..iii, uk-na-b..d.
     #[serde(default)]
-    pub class: Option<Param<String>>,
+    pub class: Option<Param<TrafficClass>>,
     /// Flow rate instead of a density, persons/s.
     #[serde(default)]
     pub flow: Option<Param<f64>>,

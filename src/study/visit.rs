@@ -2,6 +2,7 @@
 //! columns and validation can address any scalar by the path the user writes
 //! (e.g. `cohorts.ts1.model.bipedal.damping_ratio`).
 
+use super::check::Bound;
 use super::located::Loc;
 use super::param::{Cell, Dist, Kind, Param, ParamValue};
 use super::spec::*;
@@ -44,6 +45,8 @@ pub trait Slot {
     fn path(&self) -> &str;
     /// Where it was written.
     fn loc(&self) -> Loc;
+    /// Its physical bound.
+    fn bound(&self) -> Bound;
     /// How it varies.
     fn variation(&self) -> Variation;
     /// Every known value as an output cell.
@@ -60,6 +63,9 @@ impl<T: ParamValue> Slot for Param<T> {
     }
     fn loc(&self) -> Loc {
         self.loc
+    }
+    fn bound(&self) -> Bound {
+        self.bound
     }
     fn variation(&self) -> Variation {
         let cells = |v: &[T]| v.iter().map(ParamValue::cell).collect();
@@ -126,8 +132,9 @@ pub fn cell_text(c: &CellSpec) -> String {
 
 /// Anything holding params.
 pub trait Visit {
-    /// Call `f` on every param below `path`, after recording its path.
-    fn visit(&mut self, path: &str, f: &mut dyn FnMut(&mut dyn Slot));
+    /// Call `f` on every param below `path`, after recording its path and its `bound`
+    /// (the bound a struct's field declares; a struct passes its own to each field).
+    fn visit(&mut self, path: &str, bound: Bound, f: &mut dyn FnMut(&mut dyn Slot));
 }
 
 fn join(path: &str, key: &str) -> String {
@@ -139,109 +146,182 @@ fn join(path: &str, key: &str) -> String {
 }
 
 impl<T: ParamValue> Visit for Param<T> {
-    fn visit(&mut self, path: &str, f: &mut dyn FnMut(&mut dyn Slot)) {
+    fn visit(&mut self, path: &str, bound: Bound, f: &mut dyn FnMut(&mut dyn Slot)) {
         self.path = path.to_string();
+        self.bound = bound;
         f(self);
     }
 }
 
 impl<V: Visit> Visit for Option<V> {
-    fn visit(&mut self, path: &str, f: &mut dyn FnMut(&mut dyn Slot)) {
+    fn visit(&mut self, path: &str, bound: Bound, f: &mut dyn FnMut(&mut dyn Slot)) {
         if let Some(v) = self {
-            v.visit(path, f);
+            v.visit(path, bound, f);
         }
     }
 }
 
 impl<V: Visit> Visit for Vec<V> {
-    fn visit(&mut self, path: &str, f: &mut dyn FnMut(&mut dyn Slot)) {
+    fn visit(&mut self, path: &str, bound: Bound, f: &mut dyn FnMut(&mut dyn Slot)) {
         for (i, v) in self.iter_mut().enumerate() {
-            v.visit(&join(path, &i.to_string()), f);
+            v.visit(&join(path, &i.to_string()), bound, f);
         }
     }
 }
 
 impl<V: Visit> Visit for BTreeMap<String, V> {
-    fn visit(&mut self, path: &str, f: &mut dyn FnMut(&mut dyn Slot)) {
+    fn visit(&mut self, path: &str, bound: Bound, f: &mut dyn FnMut(&mut dyn Slot)) {
         for (k, v) in self.iter_mut() {
-            v.visit(&join(path, k), f);
+            v.visit(&join(path, k), bound, f);
         }
     }
 }
 
 impl<V: Visit> Visit for Spanned<V> {
-    fn visit(&mut self, path: &str, f: &mut dyn FnMut(&mut dyn Slot)) {
-        self.value.visit(path, f);
+    fn visit(&mut self, path: &str, bound: Bound, f: &mut dyn FnMut(&mut dyn Slot)) {
+        self.value.visit(path, bound, f);
     }
 }
 
 impl<V: Visit> Visit for Box<V> {
-    fn visit(&mut self, path: &str, f: &mut dyn FnMut(&mut dyn Slot)) {
-        (**self).visit(path, f);
+    fn visit(&mut self, path: &str, bound: Bound, f: &mut dyn FnMut(&mut dyn Slot)) {
+        (**self).visit(path, bound, f);
     }
 }
 
+/// The one place a study key is declared besides its spec field: `field: BOUND` visits the
+/// field as `<path>.field` with [`Bound`]`::BOUND`; the fields after `fixed` cannot vary.
+/// The struct is destructured without `..`, so a new spec field that is not listed here
+/// does not compile.
 macro_rules! visit_fields {
-    ($ty:ty; $($field:ident),*) => {
+    ($ty:ident { $($field:ident: $bound:ident),* $(,)? } $(fixed { $($fixed:ident),* $(,)? })?) => {
         impl Visit for $ty {
-            fn visit(&mut self, path: &str, f: &mut dyn FnMut(&mut dyn Slot)) {
-                $( self.$field.visit(&join(path, stringify!($field)), f); )*
+            fn visit(&mut self, path: &str, _: Bound, f: &mut dyn FnMut(&mut dyn Slot)) {
+                let $ty { $($field,)* $($($fixed: _,)*)? } = self;
+                $( $field.visit(&join(path, stringify!($field)), Bound::$bound, f); )*
             }
         }
     };
 }
 
-visit_fields!(SolverSpec; dt, integrator);
-visit_fields!(StructureSpec; length, modes, points, uk_na, surface);
-visit_fields!(UkNaSpec; k1, k2, k3, k4);
-visit_fields!(SineSpec; acceleration, frequency, phase);
-visit_fields!(ModeSpec; mass, frequency, damping);
-visit_fields!(CohortSpec; mass, height, step_frequency, speed, step_length, model, dlf, dlf_phases);
-visit_fields!(SmdSpec; parameters, mass, stiffness, damping, damping_ratio, natural_frequency);
-visit_fields!(BipedalSpec; dof, rest_length, leg_stiffness, damping_ratio, attack_angle,
-    vertical_velocity, forward_velocity, energy, foot_placement, initial_conditions, law);
-visit_fields!(PedestrianSpec; count, group, enter_at, stream);
-visit_fields!(StreamSpec; density, class, flow, width, duration);
+visit_fields!(SolverSpec {
+    dt: DT,
+    integrator: NONE
+});
+visit_fields!(StructureSpec {
+    length: LENGTH,
+    modes: NONE,
+    points: NONE,
+    uk_na: NONE,
+    surface: NONE
+});
+visit_fields!(UkNaSpec {
+    k1: K1,
+    k2: K2,
+    k3: K3,
+    k4: K4
+});
+visit_fields!(SineSpec {
+    acceleration: ACCELERATION,
+    frequency: FREQUENCY,
+    phase: NONE
+});
+visit_fields!(ModeSpec { mass: MASS, frequency: FREQUENCY, damping: MODAL_DAMPING } fixed { shape });
+visit_fields!(CohortSpec {
+    mass: MASS,
+    height: HEIGHT,
+    step_frequency: STEP_FREQUENCY,
+    speed: SPEED,
+    step_length: STEP_LENGTH,
+    model: NONE,
+    dlf: NONE,
+    dlf_phases: NONE,
+} fixed { pacing });
+visit_fields!(SmdSpec {
+    parameters: NONE,
+    mass: MASS,
+    stiffness: STIFFNESS,
+    damping: SMD_DAMPING,
+    damping_ratio: DAMPING_RATIO,
+    natural_frequency: NATURAL_FREQUENCY,
+});
+visit_fields!(BipedalSpec {
+    dof: DOF,
+    rest_length: REST_LENGTH,
+    leg_stiffness: LEG_STIFFNESS,
+    damping_ratio: DAMPING_RATIO,
+    attack_angle: ATTACK_ANGLE,
+    vertical_velocity: NONE,
+    forward_velocity: NONE,
+    energy: NONE,
+    foot_placement: NONE,
+    initial_conditions: NONE,
+    law: NONE,
+});
+visit_fields!(ScenarioSpec {
+    duration: DURATION,
+    tail: TAIL,
+    transient: TRANSIENT,
+    pedestrians: NONE,
+} fixed { name, structure, record });
+visit_fields!(PedestrianSpec { count: COUNT, group: NONE, enter_at: ENTER_AT, stream: NONE } fixed { cohort });
+visit_fields!(StreamSpec {
+    density: DENSITY,
+    class: NONE,
+    flow: FLOW,
+    width: WIDTH,
+    duration: DURATION
+});
 
 impl Visit for SurfaceSpec {
-    fn visit(&mut self, path: &str, f: &mut dyn FnMut(&mut dyn Slot)) {
+    fn visit(&mut self, path: &str, _: Bound, f: &mut dyn FnMut(&mut dyn Slot)) {
         if let SurfaceSpec::Sine(s) = self {
-            s.visit(&join(path, "sine"), f);
+            s.visit(&join(path, "sine"), Bound::NONE, f);
         }
     }
 }
 
 impl Visit for ModelSpec {
-    fn visit(&mut self, path: &str, f: &mut dyn FnMut(&mut dyn Slot)) {
+    fn visit(&mut self, path: &str, _: Bound, f: &mut dyn FnMut(&mut dyn Slot)) {
         match self {
             ModelSpec::MovingForce(_) => {}
-            ModelSpec::Smd(s) => s.visit(&join(path, "smd"), f),
-            ModelSpec::Bipedal(b) => b.visit(&join(path, "bipedal"), f),
+            ModelSpec::Smd(s) => s.visit(&join(path, "smd"), Bound::NONE, f),
+            ModelSpec::Bipedal(b) => b.visit(&join(path, "bipedal"), Bound::NONE, f),
         }
     }
 }
 
 impl Visit for DlfSpec {
-    fn visit(&mut self, path: &str, f: &mut dyn FnMut(&mut dyn Slot)) {
+    fn visit(&mut self, path: &str, _: Bound, f: &mut dyn FnMut(&mut dyn Slot)) {
         match self {
-            DlfSpec::Values(v) => v.visit(path, f),
-            DlfSpec::Law(l) => l.visit(&join(path, "law"), f),
+            DlfSpec::Values(v) => v.visit(path, Bound::NONE, f),
+            DlfSpec::Law(l) => l.visit(&join(path, "law"), Bound::NONE, f),
         }
     }
 }
 
 impl Visit for StudySpec {
-    fn visit(&mut self, _path: &str, f: &mut dyn FnMut(&mut dyn Slot)) {
-        self.solver.visit("solver", f);
-        self.structures.visit("structures", f);
-        self.cohorts.visit("cohorts", f);
+    fn visit(&mut self, _path: &str, _: Bound, f: &mut dyn FnMut(&mut dyn Slot)) {
+        let StudySpec {
+            solver,
+            structures,
+            cohorts,
+            scenarios,
+            study: _,
+            description: _,
+            seed: _,
+            monte_carlo: _,
+            cases: _,
+            correlations: _,
+            expect: _,
+        } = self;
+        solver.visit("solver", Bound::NONE, f);
+        structures.visit("structures", Bound::NONE, f);
+        cohorts.visit("cohorts", Bound::NONE, f);
         // Scenarios are addressed by name: `scenarios.<name>.duration`.
-        for s in self.scenarios.iter_mut() {
-            let p = join("scenarios", &s.name.value);
-            s.duration.visit(&join(&p, "duration"), f);
-            s.tail.visit(&join(&p, "tail"), f);
-            s.transient.visit(&join(&p, "transient"), f);
-            s.pedestrians.visit(&join(&p, "pedestrians"), f);
+        for s in scenarios.iter_mut() {
+            let path = join("scenarios", &s.name.value);
+            s.visit(&path, Bound::NONE, f);
         }
     }
 }
