@@ -4,6 +4,7 @@
 //! (`{ grid: [...] }`, `{ normal: { mean, sd } }`) with its own source location, so a typo
 //! or a bad value points at its own line (docs/study-format.md "Variation").
 
+use super::check::Bound;
 use super::located::Loc;
 use rand::Rng;
 use rand_distr::{Distribution, LogNormal, Normal, Uniform};
@@ -172,6 +173,8 @@ pub struct Param<T> {
     pub path: String,
     /// Index into a run's picks for varying parameters (set at expansion).
     pub slot: usize,
+    /// The physical bound of its key (set with the path).
+    pub bound: Bound,
 }
 
 impl<T: ParamValue> Param<T> {
@@ -182,6 +185,7 @@ impl<T: ParamValue> Param<T> {
             loc: Loc::default(),
             path: String::new(),
             slot: usize::MAX,
+            bound: Bound::NONE,
         }
     }
 
@@ -279,6 +283,7 @@ impl<'de, T: ParamValue> Deserialize<'de> for Param<T> {
             loc: Loc::from(s.referenced),
             path: String::new(),
             slot: usize::MAX,
+            bound: Bound::NONE,
         })
     }
 }
