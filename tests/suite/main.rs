@@ -23,4 +23,5 @@ mod schema;
 mod series;
 mod shipped;
 mod standalone;
+mod study_keys;
 mod variation;
