@@ -5,7 +5,6 @@
 
 use serde_json::Value;
 use std::collections::BTreeSet;
-use std::path::Path;
 use stride::study::Study;
 use stride::study::check::Bound;
 use stride::study::visit::{Variation, Visit};
@@ -190,7 +189,7 @@ fn keys(
 
 #[test]
 fn every_key_that_can_vary_gets_a_path_and_a_slot() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/every-key.yaml");
+    let path = std::env::temp_dir().join("every-key.yaml");
     let mut study =
         Study::from_text(&path, EVERY_KEY.to_string()).unwrap_or_else(|e| panic!("{e}"));
 
