@@ -11,6 +11,7 @@
 
 use criterion::{Criterion, criterion_group};
 use std::hint::black_box;
+use stride::metrics::gait::pedestrian_metrics;
 use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};
 use stride::solver::bipedal::{
     BipedalPedestrian, GaitIntegrator, GaitSettings, InitialConditions, simulate,
@@ -54,10 +55,8 @@ fn gait(ped: &BipedalPedestrian, integrator: GaitIntegrator) -> f64 {
         integrator,
         ..GaitSettings::default()
     };
-    let r = simulate(&Surface::Rigid, black_box(&[*ped]), &settings, false).expect("valid run");
-    r.pedestrians[0]
-        .metrics
-        .as_ref()
+    let r = simulate(&Surface::Rigid, black_box(&[*ped]), &settings).expect("valid run");
+    pedestrian_metrics(&r.pedestrians[0], r.dt_s)
         .map(|m| m.dlf[0])
         .unwrap_or(0.0)
 }

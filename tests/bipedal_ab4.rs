@@ -6,6 +6,7 @@
 mod bipedal_common;
 
 use bipedal_common::*;
+use stride::metrics::gait::pedestrian_metrics;
 use stride::pedestrian::bipedal::{BipedalParams, Dof, FootPlacement};
 use stride::solver::bipedal::{
     BipedalPedestrian, GaitIntegrator, GaitResponse, GaitSettings, InitialConditions,
@@ -32,13 +33,13 @@ fn both(
             integrator,
             ..settings
         };
-        simulate(surface, peds, &s, false).expect("valid run")
+        simulate(surface, peds, &s).expect("valid run")
     })
 }
 
 /// (f_s, DLF1) of pedestrian 0.
 fn gait(r: &GaitResponse) -> (f64, f64) {
-    let m = r.pedestrians[0].metrics.as_ref().expect("steady gait");
+    let m = pedestrian_metrics(&r.pedestrians[0], r.dt_s).expect("steady gait");
     (m.fs_hz, m.dlf[0])
 }
 
@@ -91,7 +92,8 @@ fn platform_agrees() {
         ] {
             let ped = at_origin(table40_set1(foot_placement), InitialConditions::Converged);
             let [rk4, ab4] = both(&surface, &[ped], settings);
-            let [m0, m1] = [&rk4, &ab4].map(|r| r.pedestrians[0].metrics.clone().expect("gait"));
+            let [m0, m1] =
+                [&rk4, &ab4].map(|r| pedestrian_metrics(&r.pedestrians[0], r.dt_s).expect("gait"));
             let (p0, p1) = (
                 m0.td_phase_deg.expect("phase"),
                 m1.td_phase_deg.expect("phase"),
@@ -112,7 +114,10 @@ fn platform_agrees() {
 }
 
 fn peak(r: &GaitResponse) -> f64 {
-    r.points[0].iter().fold(0.0_f64, |m, a| m.max(a.abs()))
+    r.points[0]
+        .acceleration_mps2
+        .iter()
+        .fold(0.0_f64, |m, a| m.max(a.abs()))
 }
 
 /// BM1 (Table 42 set 3) coupled to Aberfeldy, both foot rules (Fig. 91: 2.82 and 1.92 m/s²; the
@@ -167,9 +172,10 @@ fn z_gap(params: BipedalParams, dt_s: f64) -> f64 {
     let [rk4, ab4] = [GaitIntegrator::Rk4, GaitIntegrator::Ab4].map(|integrator| {
         let s = GaitSettings {
             integrator,
+            record_series: true,
             ..settings
         };
-        let series = simulate(&Surface::Rigid, &[ped], &s, true)
+        let series = simulate(&Surface::Rigid, &[ped], &s)
             .expect("valid run")
             .series
             .expect("recorded");
@@ -234,12 +240,12 @@ fn unstable_ab4_is_refused() {
             duration_s: Some(5.0),
             ..GaitSettings::default()
         };
-        assert!(simulate(&surface, &[ped], &settings, false).is_ok());
+        assert!(simulate(&surface, &[ped], &settings).is_ok());
         let ab4 = GaitSettings {
             integrator: GaitIntegrator::Ab4,
             ..settings
         };
-        let err = simulate(&surface, &[ped], &ab4, false)
+        let err = simulate(&surface, &[ped], &ab4)
             .expect_err("ab4 refused")
             .to_string();
         println!("{err}");

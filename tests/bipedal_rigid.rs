@@ -3,7 +3,7 @@
 mod bipedal_common;
 
 use bipedal_common::*;
-use stride::metrics::gait::GaitMetrics;
+use stride::metrics::gait::{GaitMetrics, pedestrian_metrics};
 use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};
 use stride::solver::bipedal::{
     BipedalPedestrian, GaitIntegrator, GaitSettings, InitialConditions, converge_start, simulate,
@@ -26,8 +26,8 @@ fn walk(
         ..GaitSettings::default()
     };
     let ped = at_origin(params, initial);
-    let r = simulate(&Surface::Rigid, &[ped], &settings, false).expect("valid run");
-    r.pedestrians[0].metrics.clone().expect("steady gait")
+    let r = simulate(&Surface::Rigid, &[ped], &settings).expect("valid run");
+    pedestrian_metrics(&r.pedestrians[0], r.dt_s).expect("steady gait")
 }
 
 /// Table A.4 (TS1, 71.7 kg), BM1 with d_s = v / f_s and the tabulated v, ξ, θ0, ż0, L_p, k_leg:
@@ -99,14 +99,14 @@ fn table_a4_bm2_with(integrator: GaitIntegrator) {
             ..GaitSettings::default()
         };
         let ped = at_origin(printed, InitialConditions::Given);
-        let r = simulate(&Surface::Rigid, &[ped], &settings, false).expect("valid run");
-        let printed_text = match &r.pedestrians[0].metrics {
+        let r = simulate(&Surface::Rigid, &[ped], &settings).expect("valid run");
+        let printed_text = match pedestrian_metrics(&r.pedestrians[0], r.dt_s) {
             Ok(p) => {
                 printed_ran += 1;
-                printed_ok += usize::from(hit(p));
+                printed_ok += usize::from(hit(&p));
                 format!("fs {:.3} DLF1 {:.3}", p.fs_hz, p.dlf[0])
             }
-            Err(e) => e.clone(),
+            Err(e) => e,
         };
         println!(
             "{integrator:?} A.4 BM2 {:10} E0 initial {:.2} J: fs {:.3} (target {fs:.2}) DLF1 {:.3} (target {dlf:.2}) {} | printed E0 {:.2} J: {printed_text}",
@@ -226,7 +226,11 @@ fn undamped_energy_balance() {
             ..GaitSettings::default()
         };
         let ped = at_origin(params, InitialConditions::Given);
-        let r = simulate(&Surface::Rigid, &[ped], &settings, true).expect("valid run");
+        let settings = GaitSettings {
+            record_series: true,
+            ..settings
+        };
+        let r = simulate(&Surface::Rigid, &[ped], &settings).expect("valid run");
         let steps = r.pedestrians[0].steps.len();
         assert!(steps >= 10, "{dof:?}: only {steps} touch-downs");
         let series = r.series.expect("recorded");
@@ -280,16 +284,16 @@ fn unstable_gait_is_a_status() {
         ..GaitSettings::default()
     };
     let ped = at_origin(params, InitialConditions::Given);
-    let r = simulate(&Surface::Rigid, &[ped], &settings, false).expect("valid input");
+    let r = simulate(&Surface::Rigid, &[ped], &settings).expect("valid input");
     let o = &r.pedestrians[0];
     println!("Table 42 set 1: {:?}", o.status);
-    assert!(!o.status.is_walking() && o.metrics.is_err());
+    assert!(!o.status.is_walking() && pedestrian_metrics(o, r.dt_s).is_err());
     let bad = BipedalParams {
         mass_kg: f64::NAN,
         ..params
     };
     let ped = BipedalPedestrian { params: bad, ..ped };
-    assert!(simulate(&Surface::Rigid, &[ped], &settings, false).is_err());
+    assert!(simulate(&Surface::Rigid, &[ped], &settings).is_err());
 }
 
 /// A lone walker on rigid ground is stepped by the solver's lone-walker kernel; beside a second
@@ -337,15 +341,19 @@ fn lone_walker_matches_generic_path_with(integrator: GaitIntegrator) {
             entry_time_s: 100.0,
             ..lone
         };
-        let reference = simulate(&Surface::Rigid, &[lone, late], &settings, false)
+        let reference = simulate(&Surface::Rigid, &[lone, late], &settings)
             .expect("valid run")
             .pedestrians[0]
             .clone();
-        for record in [false, true] {
-            let r = simulate(&Surface::Rigid, &[lone], &settings, record).expect("valid run");
+        for record_series in [false, true] {
+            let settings = GaitSettings {
+                record_series,
+                ..settings
+            };
+            let r = simulate(&Surface::Rigid, &[lone], &settings).expect("valid run");
             assert_eq!(
                 r.pedestrians[0], reference,
-                "{integrator:?} {params:?} {initial:?}, record {record}"
+                "{integrator:?} {params:?} {initial:?}, record {record_series}"
             );
         }
     }

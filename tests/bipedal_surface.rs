@@ -5,7 +5,7 @@ mod bipedal_common;
 
 use bipedal_common::{aberfeldy, at_origin, table40_set1, table42_set3};
 
-use stride::metrics::gait::GaitMetrics;
+use stride::metrics::gait::{GaitMetrics, pedestrian_metrics};
 use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};
 use stride::solver::bipedal::{
     BipedalPedestrian, GaitResponse, GaitSettings, InitialConditions, converge_start, simulate,
@@ -31,8 +31,8 @@ fn on_platform(params: BipedalParams, surface: Surface) -> GaitMetrics {
         ..GaitSettings::default()
     };
     let ped = at_origin(params, InitialConditions::Converged);
-    let r = simulate(&surface, &[ped], &settings, false).expect("valid run");
-    r.pedestrians[0].metrics.clone().expect("steady gait")
+    let r = simulate(&surface, &[ped], &settings).expect("valid run");
+    pedestrian_metrics(&r.pedestrians[0], r.dt_s).expect("steady gait")
 }
 
 fn platform(acceleration_mps2: f64, phase_deg: f64) -> Surface {
@@ -141,9 +141,9 @@ fn bm2_on_platform_report() {
                 ..GaitSettings::default()
             };
             let ped = at_origin(table40_set2(fp), InitialConditions::Converged);
-            let r = simulate(&platform(1.5, start), &[ped], &settings, false).expect("valid run");
+            let r = simulate(&platform(1.5, start), &[ped], &settings).expect("valid run");
             let o = &r.pedestrians[0];
-            match &o.metrics {
+            match pedestrian_metrics(o, r.dt_s) {
                 Ok(m) => println!(
                     "BM2 {fp:?} start {start:5.1}°: fs {:.3} v {:.3} DLF1 {:.3} TD phase {:.1}° valid {}",
                     m.fs_hz,
@@ -160,8 +160,11 @@ fn bm2_on_platform_report() {
 
 fn cross(params: BipedalParams) -> (GaitResponse, f64) {
     let ped = at_origin(params, InitialConditions::Converged);
-    let r = simulate(&aberfeldy(), &[ped], &GaitSettings::default(), false).expect("valid run");
-    let peak = r.points[0].iter().fold(0.0_f64, |m, a| m.max(a.abs()));
+    let r = simulate(&aberfeldy(), &[ped], &GaitSettings::default()).expect("valid run");
+    let peak = r.points[0]
+        .acceleration_mps2
+        .iter()
+        .fold(0.0_f64, |m, a| m.max(a.abs()));
     (r, peak)
 }
 
@@ -241,11 +244,11 @@ fn aberfeldy_bm2_lin2023_report() {
             ..GaitSettings::default()
         };
         let ped = at_origin(params, InitialConditions::Given);
-        let rigid = simulate(&Surface::Rigid, &[ped], &settings, false).expect("valid run");
-        let m = rigid.pedestrians[0].metrics.clone().expect("steady gait");
-        let coupled =
-            simulate(&aberfeldy(), &[ped], &GaitSettings::default(), false).expect("valid run");
+        let rigid = simulate(&Surface::Rigid, &[ped], &settings).expect("valid run");
+        let m = pedestrian_metrics(&rigid.pedestrians[0], rigid.dt_s).expect("steady gait");
+        let coupled = simulate(&aberfeldy(), &[ped], &GaitSettings::default()).expect("valid run");
         let peak = coupled.points[0]
+            .acceleration_mps2
             .iter()
             .fold(0.0_f64, |m, a| m.max(a.abs()));
         let fs = step_frequencies(&coupled);
@@ -270,10 +273,18 @@ fn two_pedestrians_on_aberfeldy() {
         entry_time_s: 3.0,
         ..p
     };
-    let r = simulate(&aberfeldy(), &[p, q], &GaitSettings::default(), false).expect("valid run");
+    let r = simulate(&aberfeldy(), &[p, q], &GaitSettings::default()).expect("valid run");
     let (_, alone) = cross(p.params);
-    let peak = r.points[0].iter().fold(0.0_f64, |m, a| m.max(a.abs()));
-    let (start, end) = r.window.expect("window");
+    let peak = r.points[0]
+        .acceleration_mps2
+        .iter()
+        .fold(0.0_f64, |m, a| m.max(a.abs()));
+    // The window as times: its first sample, and its last one (the sample at or just after the
+    // last exit).
+    let [on] = &r.window[..] else {
+        panic!("one window: {:?}", r.window)
+    };
+    let (start, end) = (on.start as f64 * r.dt_s, (on.end - 1) as f64 * r.dt_s);
     println!(
         "two pedestrians: peak {peak:.3} m/s² (one: {alone:.3}), window {start:.2}–{end:.2} s"
     );

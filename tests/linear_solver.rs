@@ -3,6 +3,7 @@
 use std::f64::consts::TAU;
 use stride::metrics::structural::response_metrics;
 use stride::pedestrian::linear::{Body, Harmonic, LinearPedestrian, Pacing, SmdLaw};
+use stride::solver::SolverError;
 use stride::solver::modal::{Integrator, ModalResponse, SolverSettings, solve};
 use stride::structure::{Mode, ModeShape, ResponsePoint, Structure};
 
@@ -142,7 +143,8 @@ fn groups_off_the_structure_do_nothing() {
         &settings(1e-3, 0.0, None),
     )
     .unwrap_err();
-    assert!(err.contains("duration"), "{err}");
+    assert_eq!(err, SolverError::StandsStill);
+    assert!(err.to_string().contains("duration"), "{err}");
 }
 
 /// Bad inputs are errors, not panics: a step too large for RK4, a response point off the
@@ -151,12 +153,17 @@ fn groups_off_the_structure_do_nothing() {
 fn bad_inputs_are_errors() {
     let p = walker(0.4, 0.0, 1.5);
     let err = solve(&span(), std::slice::from_ref(&p), &settings(0.2, 0.0, None)).unwrap_err();
-    assert!(err.contains("too large"), "{err}");
+    assert!(
+        matches!(err, SolverError::StepTooLarge { dt_s: 0.2, .. }),
+        "{err}"
+    );
+    assert!(err.to_string().contains("too large"), "{err}");
     let mut s = span();
     s.points[0].x_m = 60.0;
     assert!(
         solve(&s, std::slice::from_ref(&p), &settings(1e-3, 0.0, None))
             .unwrap_err()
+            .to_string()
             .contains("outside")
     );
     let mut s = span();
@@ -164,6 +171,7 @@ fn bad_inputs_are_errors() {
     assert!(
         solve(&s, &[p], &settings(1e-3, 0.0, None))
             .unwrap_err()
+            .to_string()
             .contains("mode 1")
     );
 }

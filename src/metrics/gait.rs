@@ -4,73 +4,13 @@
 //! from the first to the last one, so Fourier amplitudes cover an integer number of TD-to-TD
 //! steps (an FFT over an arbitrary window biases DLF1 by about −0.03).
 
+use crate::solver::bipedal::PedestrianOutcome;
+use crate::solver::response::StepRecord;
 use std::f64::consts::PI;
-
-/// Default transient skipped before the steady steps, s (MODELS.md).
-pub const DEFAULT_TRANSIENT_S: f64 = 5.0;
 
 /// A leg whose axial force falls below this fraction of the body weight (tension) makes the
 /// gait invalid; a little slack absorbs round-off at touch-down and toe-off, where it is zero.
 pub const TENSION_TOLERANCE: f64 = 0.01;
-
-/// How a pedestrian's walk ended.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum GaitStatus {
-    /// Walked until the end of the run.
-    Walking,
-    /// The CoM fell to half the rest length above the surface (the "z → 0" failure), at t_s.
-    Fell {
-        /// Time of the fall, s.
-        t_s: f64,
-    },
-    /// BM2's forward speed became negative, at t_s.
-    Backwards {
-        /// Time the speed changed sign, s.
-        t_s: f64,
-    },
-    /// No touch-down for so long that the walker is stuck, since t_s.
-    Stalled {
-        /// Time of the last touch-down (or of the start), s.
-        t_s: f64,
-    },
-}
-
-impl GaitStatus {
-    /// True for a walk that did not fail.
-    pub fn is_walking(&self) -> bool {
-        matches!(self, GaitStatus::Walking)
-    }
-}
-
-/// One step: from its touch-down to the next one.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StepRecord {
-    /// Touch-down time, s.
-    pub td_time_s: f64,
-    /// CoM position at touch-down, m.
-    pub td_com_x_m: f64,
-    /// New foot point, m along the path.
-    pub foot_x_m: f64,
-    /// Surface height under the new foot at touch-down, m.
-    pub foot_y_m: f64,
-    /// Angle of the new leg at touch-down, degrees from the horizontal (θ0 after convergence).
-    pub attack_angle_deg: f64,
-    /// ż at touch-down, m/s.
-    pub td_vertical_velocity_mps: f64,
-    /// ẋ at touch-down, m/s.
-    pub td_forward_velocity_mps: f64,
-    /// Distance from the trailing foot to the new foot, m.
-    pub step_length_m: f64,
-    /// Phase of the surface motion under the new foot at touch-down, degrees in [0, 360);
-    /// `None` on rigid ground.
-    pub surface_phase_deg: Option<f64>,
-    /// Toe-off of the trailing leg that ended this step's double support, s.
-    pub to_time_s: Option<f64>,
-    /// Largest single-leg vertical GRF during the step, N.
-    pub max_leg_grf_n: f64,
-    /// Smallest axial force of a leg in contact during the step, N (negative = tension).
-    pub min_axial_n: f64,
-}
 
 /// What [`gait_metrics`] reads: the step list and the total vertical GRF sampled every dt.
 #[derive(Clone, Copy, Debug)]
@@ -87,6 +27,33 @@ pub struct GaitTrace<'a> {
     pub weight_n: f64,
     /// Time before which steps are transient (entry time + transient), s.
     pub steady_from_s: f64,
+}
+
+impl<'a> GaitTrace<'a> {
+    /// The trace a bipedal solve left for one pedestrian, sampled every `dt_s`.
+    pub fn of(outcome: &'a PedestrianOutcome, dt_s: f64) -> Self {
+        Self {
+            dt_s,
+            t0_s: outcome.grf_t0_s,
+            grf_total_n: &outcome.grf_total_n,
+            steps: &outcome.steps,
+            weight_n: outcome.weight_n,
+            steady_from_s: outcome.steady_from_s,
+        }
+    }
+}
+
+/// The gait figures of one pedestrian of a bipedal solve at time step `dt_s`; none for a walk
+/// that failed (its steps are not a gait).
+pub fn pedestrian_metrics(outcome: &PedestrianOutcome, dt_s: f64) -> Result<GaitMetrics, String> {
+    if outcome.status.is_walking() {
+        gait_metrics(&GaitTrace::of(outcome, dt_s))
+    } else {
+        Err(format!(
+            "no gait figures: the walk ended as {:?}",
+            outcome.status
+        ))
+    }
 }
 
 /// Gait figures over the steady steps (DESIGN.md "Outputs": `fs`, `v`, `step_length`,

@@ -2,7 +2,7 @@
 //! are on the structure, the largest 1-s running RMS, the Sétra/HiVoSS comfort class (Table 6)
 //! and the UK NA acceleration limit (Eq. 2, Tables 7–9).
 
-use crate::solver::modal::ModalResponse;
+use crate::solver::response::Response;
 use std::ops::Range;
 
 /// Comfort class of Table 6 (HiVoSS 2008 CL1–CL4; Sétra 2006 maximum/average/minimum/
@@ -119,8 +119,8 @@ pub fn point_metrics(
     })
 }
 
-/// [`point_metrics`] of every response point of a solved crossing, in point order.
-pub fn response_metrics(response: &ModalResponse) -> Result<Vec<PointMetrics>, String> {
+/// [`point_metrics`] of every response point of a solve (either solver), in point order.
+pub fn response_metrics<P>(response: &Response<P>) -> Result<Vec<PointMetrics>, String> {
     response
         .points
         .iter()

@@ -1,14 +1,16 @@
 //! One run, start to end: build the run's inputs from the study, solve, compute metrics, and
 //! turn them into output rows. A failing run becomes a row with `status` and `error`.
 
-use crate::metrics::Series;
-use crate::metrics::gait::{DEFAULT_TRANSIENT_S, GaitStatus};
-use crate::metrics::structural::{PointMetrics, UkNaFactors, point_metrics, response_metrics};
+use crate::metrics::gait::pedestrian_metrics;
+use crate::metrics::structural::{PointMetrics, UkNaFactors, response_metrics};
 use crate::output::{ColumnType, Row, Schema, Value};
 use crate::pedestrian::bipedal::Dof;
-use crate::pedestrian::linear::Body;
-use crate::solver::bipedal::{self, EventKind, GaitEvent, GaitSettings};
-use crate::solver::modal::{self, SolverSettings};
+use crate::pedestrian::linear::{Body, LinearPedestrian};
+use crate::solver::bipedal::{
+    self, BipedalPedestrian, DEFAULT_TRANSIENT_S, EventKind, GaitEvent, GaitResponse, GaitSettings,
+};
+use crate::solver::modal::{self, PedestrianResponse, SolverSettings};
+use crate::solver::response::{GaitStatus, Response, Series};
 use crate::structure::Surface;
 use crate::study::build;
 use crate::study::spec::{ModelSpec, ScenarioSpec};
@@ -236,6 +238,8 @@ pub fn runs_schema(study: &Study) -> Schema {
     s
 }
 
+/// Solve one run with the solver of its pedestrians' model (the only place that dispatches on
+/// it), then take the structure metrics and rows from the response the same way for both.
 fn solve(
     study: &Study,
     plan: &RunPlan,
@@ -262,54 +266,107 @@ fn solve(
             series: None,
         });
     }
+    let dt_s = study.spec.solver.dt.get(picks);
+    let integrator = study.spec.solver.integrator.get(picks);
+    let duration_s = scenario.duration.as_ref().map(|d| d.get(picks));
+    let tail_s = scenario.tail.as_ref().map_or(0.0, |t| t.get(picks));
     let first = &study.spec.cohorts[&scenario.pedestrians[0].cohort.value];
-    if matches!(first.model.value, ModelSpec::Bipedal(_)) {
-        return solve_bipedal(
-            study,
-            plan,
-            (scenario, members),
-            &surface,
-            uk.as_ref(),
-            record,
-        );
-    }
-    let Surface::Modal(structure) = surface else {
-        return Err("moving-force and SMD pedestrians need a modal structure".into());
+    let mut metrics = Row::new();
+    let (structure_row, pedestrians, series) = if matches!(first.model.value, ModelSpec::Bipedal(_))
+    {
+        let (pedestrians, warnings) = build::bipedal_pedestrians(study, scenario, &members)?;
+        for w in &warnings {
+            tracing::warn!(run = %plan.id_hex(), "{w}");
+        }
+        if !warnings.is_empty() {
+            metrics.push(("warnings".into(), Value::Str(warnings.join("; "))));
+        }
+        let settings = GaitSettings {
+            dt_s,
+            integrator: build::gait_integrator(&integrator)?,
+            duration_s,
+            tail_s,
+            transient_s: scenario
+                .transient
+                .as_ref()
+                .map_or(DEFAULT_TRANSIENT_S, |t| t.get(picks)),
+            record_series: record,
+            ..GaitSettings::default()
+        };
+        let response =
+            bipedal::simulate(&surface, &pedestrians, &settings).map_err(|e| e.to_string())?;
+        let rows = bipedal_rows(&pedestrians, &response);
+        let events: Vec<GaitEvent> = response
+            .pedestrians
+            .iter()
+            .flat_map(|o| o.events.iter().copied())
+            .collect();
+        let (structure_row, series) = respond(response, &surface, uk.as_ref())?;
+        let series = series.map(|mut s| {
+            append_events(&mut s, &events);
+            s
+        });
+        (structure_row, rows, series)
+    } else {
+        let Surface::Modal(structure) = &surface else {
+            return Err("moving-force and SMD pedestrians need a modal structure".into());
+        };
+        let pedestrians = members
+            .iter()
+            .map(|m| build::linear_pedestrian(study, scenario, m))
+            .collect::<Result<Vec<_>, _>>()?;
+        let settings = SolverSettings {
+            dt_s,
+            integrator: build::modal_integrator(&integrator)?,
+            tail_s,
+            duration_s,
+            record_series: record,
+        };
+        let response =
+            modal::solve(structure, &pedestrians, &settings).map_err(|e| e.to_string())?;
+        let rows = linear_rows(&pedestrians, &response.pedestrians);
+        let (structure_row, series) = respond(response, &surface, uk.as_ref())?;
+        (structure_row, rows, series)
     };
-    let pedestrians = members
-        .iter()
-        .map(|m| build::linear_pedestrian(study, scenario, m))
-        .collect::<Result<Vec<_>, _>>()?;
-    let integrator = build::modal_integrator(&study.spec.solver.integrator.get(picks))?;
-    let settings = SolverSettings {
-        dt_s: study.spec.solver.dt.get(picks),
-        integrator,
-        tail_s: scenario.tail.as_ref().map_or(0.0, |t| t.get(picks)),
-        duration_s: scenario.duration.as_ref().map(|d| d.get(picks)),
-        record_series: record,
+    metrics.extend(structure_row);
+    Ok(Solved {
+        members,
+        metrics,
+        pedestrians,
+        series,
+    })
+}
+
+/// The structure metrics of a response on a modal structure (none on rigid ground or a
+/// prescribed surface) and its series: one path for both solvers.
+fn respond<P>(
+    response: Response<P>,
+    surface: &Surface,
+    uk: Option<&UkNaFactors>,
+) -> Result<(Row, Option<Series>), String> {
+    let row = match surface {
+        Surface::Modal(structure) => {
+            structure_metrics(&structure.points, &response_metrics(&response)?, uk)
+        }
+        _ => Row::new(),
     };
-    let response = modal::solve(&structure, &pedestrians, &settings)?;
-    let metrics = structure_metrics(
-        &structure.points,
-        &response_metrics(&response)?,
-        uk.as_ref(),
-    );
-    let rows = pedestrians
+    Ok((row, response.series))
+}
+
+/// `pedestrians/` columns of MF/SMD groups: model, mass, pacing, speed, DLF1, the SMD body and
+/// its peak acceleration.
+fn linear_rows(pedestrians: &[LinearPedestrian], responses: &[PedestrianResponse]) -> Vec<Row> {
+    pedestrians
         .iter()
-        .zip(&response.pedestrians)
+        .zip(responses)
         .map(|(p, r)| {
+            let model = if matches!(p.body, Body::Force) {
+                "moving_force"
+            } else {
+                "smd"
+            };
             let mut row: Row = vec![
-                (
-                    "model".into(),
-                    Value::Str(
-                        if matches!(p.body, Body::Force) {
-                            "moving_force"
-                        } else {
-                            "smd"
-                        }
-                        .into(),
-                    ),
-                ),
+                ("model".into(), Value::Str(model.into())),
                 ("mass".into(), Value::F64(p.mass_kg)),
                 ("fs".into(), Value::F64(p.pacing.rate_hz(0.0))),
                 ("v".into(), Value::F64(p.speed_mps)),
@@ -328,77 +385,23 @@ fn solve(
             }
             row
         })
-        .collect();
-    Ok(Solved {
-        members,
-        metrics,
-        pedestrians: rows,
-        series: response.series,
-    })
+        .collect()
 }
 
-fn solve_bipedal(
-    study: &Study,
-    plan: &RunPlan,
-    (scenario, members): (&ScenarioSpec, Vec<build::Member>),
-    surface: &Surface,
-    uk: Option<&UkNaFactors>,
-    record: bool,
-) -> Result<Solved, String> {
-    let picks = &plan.picks;
-    let (pedestrians, warnings) = build::bipedal_pedestrians(study, scenario, &members)?;
-    for w in &warnings {
-        tracing::warn!(run = %plan.id_hex(), "{w}");
-    }
-    let integrator = build::gait_integrator(&study.spec.solver.integrator.get(picks))?;
-    let settings = GaitSettings {
-        dt_s: study.spec.solver.dt.get(picks),
-        integrator,
-        duration_s: scenario.duration.as_ref().map(|d| d.get(picks)),
-        tail_s: scenario.tail.as_ref().map_or(0.0, |t| t.get(picks)),
-        transient_s: scenario
-            .transient
-            .as_ref()
-            .map_or(DEFAULT_TRANSIENT_S, |t| t.get(picks)),
-        ..GaitSettings::default()
-    };
-    let response =
-        bipedal::simulate(surface, &pedestrians, &settings, record).map_err(|e| e.to_string())?;
-    let mut metrics = Row::new();
-    if !warnings.is_empty() {
-        metrics.push(("warnings".into(), Value::Str(warnings.join("; "))));
-    }
-    if let (Surface::Modal(structure), Some((t0, t1))) = (surface, response.window) {
-        let dt = response.dt_s;
-        let (first, last) = ((t0 / dt).floor() as usize, (t1 / dt).ceil() as usize + 1);
-        let per_point = response
-            .points
-            .iter()
-            .zip(&structure.points)
-            .map(|(a, p)| {
-                let window = first.min(a.len())..last.min(a.len());
-                point_metrics(a, dt, std::slice::from_ref(&window))
-                    .map_err(|e| format!("response point {}: {e}", p.name))
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        metrics = structure_metrics(&structure.points, &per_point, uk);
-    }
-    let rows = pedestrians
+/// `pedestrians/` columns of bipedal pedestrians: model, status, start state and the gait
+/// figures `metrics::gait` computes from each walker's trace (or why there are none).
+fn bipedal_rows(pedestrians: &[BipedalPedestrian], response: &GaitResponse) -> Vec<Row> {
+    pedestrians
         .iter()
         .zip(&response.pedestrians)
         .map(|(p, o)| {
+            let model = if p.params.dof == Dof::One {
+                "bm1"
+            } else {
+                "bm2"
+            };
             let mut row: Row = vec![
-                (
-                    "model".into(),
-                    Value::Str(
-                        if p.params.dof == Dof::One {
-                            "bm1"
-                        } else {
-                            "bm2"
-                        }
-                        .into(),
-                    ),
-                ),
+                ("model".into(), Value::Str(model.into())),
                 ("status".into(), Value::Str(status_name(&o.status).into())),
                 ("mass".into(), Value::F64(p.params.mass_kg)),
                 ("theta0".into(), Value::F64(o.start.attack_angle_deg)),
@@ -408,7 +411,7 @@ fn solve_bipedal(
             if let Some(e) = o.start.energy_j {
                 row.push(("e0".into(), Value::F64(e)));
             }
-            match &o.metrics {
+            match pedestrian_metrics(o, response.dt_s) {
                 Ok(m) => {
                     row.extend([
                         ("steps".into(), Value::U32(m.steps as u32)),
@@ -432,22 +435,12 @@ fn solve_bipedal(
                 }
                 Err(e) => {
                     row.push(("gait_valid".into(), Value::Bool(false)));
-                    row.push(("gait_error".into(), Value::Str(e.clone())));
+                    row.push(("gait_error".into(), Value::Str(e)));
                 }
             }
             row
         })
-        .collect();
-    let series = response.series.map(|mut s| {
-        append_events(&mut s, &response.events);
-        s
-    });
-    Ok(Solved {
-        members,
-        metrics,
-        pedestrians: rows,
-        series,
-    })
+        .collect()
 }
 
 fn status_name(s: &GaitStatus) -> &'static str {
@@ -487,7 +480,7 @@ fn append_events(s: &mut Series, events: &[GaitEvent]) {
 /// NA factors, `uk_na_limit` and `uk_na_pass_<point>`.
 fn structure_metrics(
     points: &[crate::structure::ResponsePoint],
-    metrics: &[crate::metrics::structural::PointMetrics],
+    metrics: &[PointMetrics],
     uk: Option<&UkNaFactors>,
 ) -> Row {
     let mut row = Row::new();

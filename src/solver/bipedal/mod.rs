@@ -9,16 +9,25 @@
 //! at the events. A lone pedestrian on rigid ground or a platform is stepped between its events
 //! by a kernel of its own, with the same stage code.
 
+mod biped;
 mod converge;
+mod events;
 mod ground;
-mod system;
+mod quiet;
+mod record;
+mod run;
+mod state;
+mod step;
 
 pub use converge::converge_start;
 
-use crate::metrics::Series;
-use crate::metrics::gait::{DEFAULT_TRANSIENT_S, GaitMetrics, GaitStatus, StepRecord};
+use super::error::SolverError;
+use super::response::{Counters, GaitStatus, Response, StepRecord};
 use crate::pedestrian::bipedal::BipedalParams;
 use crate::structure::Surface;
+
+/// Default transient skipped before the steady steps, s (MODELS.md).
+pub const DEFAULT_TRANSIENT_S: f64 = 5.0;
 
 /// Integration and run-length settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,6 +45,8 @@ pub struct GaitSettings {
     pub convergence: Convergence,
     /// Scheme between events.
     pub integrator: GaitIntegrator,
+    /// Also return the time histories as a [`Series`](super::response::Series).
+    pub record_series: bool,
 }
 
 /// The time-stepping scheme of a gait.
@@ -68,6 +79,7 @@ impl Default for GaitSettings {
             transient_s: DEFAULT_TRANSIENT_S,
             convergence: Convergence::default(),
             integrator: GaitIntegrator::Rk4,
+            record_series: false,
         }
     }
 }
@@ -169,89 +181,66 @@ pub struct GaitEvent {
     pub foot_x_m: f64,
 }
 
-/// Result for one pedestrian.
+/// What one pedestrian's walk left: how it ended, where it started, its steps and events, and
+/// the total vertical GRF that the gait figures are computed from (by `metrics::gait`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PedestrianOutcome {
     /// Walking, or how it failed.
     pub status: GaitStatus,
     /// The first touch-down state used (converged values when asked).
     pub start: StartState,
-    /// Every step, with touch-down positions and surface phases.
+    /// Every step, with touch-down positions and surface phases; the last one is unfinished.
     pub steps: Vec<StepRecord>,
-    /// Gait figures over the steady steps, or why there are none.
-    pub metrics: Result<GaitMetrics, String>,
-}
-
-/// Output of [`simulate`].
-#[derive(Clone, Debug)]
-pub struct GaitResponse {
-    /// Sampling interval of `points` and `series`, s (samples at n·dt from 0).
-    pub dt_s: f64,
-    /// Per pedestrian, in input order.
-    pub pedestrians: Vec<PedestrianOutcome>,
-    /// Vertical acceleration per response point of a modal structure, m/s² (empty otherwise).
-    pub points: Vec<Vec<f64>>,
-    /// From the first entry until the last CoM leaves the path, s (modal structures only).
-    pub window: Option<(f64, f64)>,
-    /// Touch-downs and toe-offs of all pedestrians in time order.
+    /// Its touch-downs and toe-offs in time order.
     pub events: Vec<GaitEvent>,
-    /// Time histories when recording was asked: per pedestrian `p{i}_x_m`, `p{i}_z_m`,
-    /// `p{i}_grf_right_n`, `p{i}_grf_left_n`, `p{i}_grf_total_n`, `p{i}_y_right_m`,
-    /// `p{i}_y_left_m` (surface under each foot's last contact point), `p{i}_energy_j`
-    /// (Eq. 30) and `p{i}_work_j` (work of the BM1 constraint or BM2 control); per modal
-    /// response point `a_{name}_mps2`.
-    pub series: Option<Series>,
+    /// Total vertical GRF of both legs every dt from `grf_t0_s` on, N (one sample before the
+    /// first possible steady touch-down; earlier samples are transient).
+    pub grf_total_n: Vec<f64>,
+    /// Time of `grf_total_n[0]`, s.
+    pub grf_t0_s: f64,
+    /// m_h g, N.
+    pub weight_n: f64,
+    /// Entry time + transient: steps that touch down earlier are excluded from gait figures, s.
+    pub steady_from_s: f64,
 }
 
-/// Why a run could not be made.
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum GaitError {
-    /// Inputs that cannot describe a run.
-    #[error("invalid bipedal run: {0}")]
-    Invalid(String),
-    /// The rigid-ground walk used to converge the initial conditions did not settle.
-    #[error(
-        "pedestrian {pedestrian}: initial conditions did not converge on rigid ground: {reason}"
-    )]
-    NotConverged {
-        /// Pedestrian index.
-        pedestrian: usize,
-        /// What happened.
-        reason: String,
-    },
-}
+/// Output of [`simulate`]: on a modal structure the response points and the window from the
+/// first entry until the last CoM leaves the path; the series when recorded: per pedestrian
+/// `p{i}_x_m`, `p{i}_z_m`, `p{i}_grf_right_n`, `p{i}_grf_left_n`, `p{i}_grf_total_n`,
+/// `p{i}_y_right_m`, `p{i}_y_left_m` (surface under each foot's last contact point),
+/// `p{i}_energy_j` (Eq. 30) and `p{i}_work_j` (work of the BM1 constraint or BM2 control); per
+/// modal response point `a_{name}_mps2`.
+pub type GaitResponse = Response<PedestrianOutcome>;
 
-/// Simulate bipedal pedestrians on `surface`; `record` adds time series to the response.
+/// Simulate bipedal pedestrians on `surface`.
 pub fn simulate(
     surface: &Surface,
     pedestrians: &[BipedalPedestrian],
     settings: &GaitSettings,
-    record: bool,
-) -> Result<GaitResponse, GaitError> {
+) -> Result<GaitResponse, SolverError> {
     validate(surface, pedestrians, settings)?;
-    let starts = pedestrians
-        .iter()
-        .enumerate()
-        .map(|(i, p)| match p.initial {
-            InitialConditions::Given => Ok(StartState::given(&p.params)),
+    let mut converging = Counters::default();
+    let mut starts = Vec::with_capacity(pedestrians.len());
+    for (i, p) in pedestrians.iter().enumerate() {
+        starts.push(match p.initial {
+            InitialConditions::Given => StartState::given(&p.params),
             InitialConditions::Converged => {
-                converge_start(&p.params, settings).map_err(|e| match e {
-                    GaitError::NotConverged { reason, .. } => GaitError::NotConverged {
-                        pedestrian: i,
-                        reason,
-                    },
-                    other => other,
-                })
+                let (start, counters) =
+                    converge::converge(&p.params, settings).map_err(|e| match e {
+                        SolverError::NotConverged { reason, .. } => SolverError::NotConverged {
+                            pedestrian: i,
+                            reason,
+                        },
+                        other => other,
+                    })?;
+                converging.add(&counters);
+                start
             }
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    Ok(system::run_on(
-        surface,
-        pedestrians,
-        &starts,
-        settings,
-        record,
-    ))
+        });
+    }
+    let mut response = run::run_on(surface, pedestrians, &starts, settings);
+    response.counters.add(&converging);
+    Ok(response)
 }
 
 impl StartState {
@@ -272,29 +261,31 @@ fn validate(
     surface: &Surface,
     pedestrians: &[BipedalPedestrian],
     settings: &GaitSettings,
-) -> Result<(), GaitError> {
-    let bad = |m: String| Err(GaitError::Invalid(m));
-    if !(settings.dt_s.is_finite() && settings.dt_s > 0.0 && settings.dt_s <= 0.01) {
-        return bad(format!(
-            "dt_s must lie in (0, 0.01] s, got {}",
-            settings.dt_s
-        ));
+) -> Result<(), SolverError> {
+    const MAX_DT_S: f64 = 0.01;
+    let dt_s = settings.dt_s;
+    if !(dt_s.is_finite() && dt_s > 0.0 && dt_s <= MAX_DT_S) {
+        return Err(SolverError::GaitTimeStep {
+            dt_s,
+            max_s: MAX_DT_S,
+        });
     }
-    if !(settings.tail_s.is_finite() && settings.tail_s >= 0.0 && settings.transient_s.is_finite())
-    {
-        return bad(format!(
-            "tail_s ({}) and transient_s ({}) must be finite, tail_s ≥ 0",
-            settings.tail_s, settings.transient_s
-        ));
+    if !(settings.tail_s.is_finite() && settings.tail_s >= 0.0) {
+        return Err(SolverError::Tail {
+            tail_s: settings.tail_s,
+        });
+    }
+    if !settings.transient_s.is_finite() {
+        return Err(SolverError::Transient {
+            transient_s: settings.transient_s,
+        });
     }
     match settings.duration_s {
         Some(d) if !(d.is_finite() && d > 0.0) => {
-            return bad(format!("duration_s must be positive, got {d}"));
+            return Err(SolverError::Duration { duration_s: d });
         }
         None if !matches!(surface, Surface::Modal(_)) => {
-            return bad(
-                "duration_s is required on rigid ground and prescribed surfaces".to_string(),
-            );
+            return Err(SolverError::DurationRequired);
         }
         _ => {}
     }
@@ -304,43 +295,35 @@ fn validate(
             && m.acceleration_mps2.is_finite()
             && m.phase_deg.is_finite())
     {
-        return bad(format!(
-            "prescribed motion needs a positive frequency and finite amplitude and phase: {m:?}"
-        ));
+        return Err(SolverError::Prescribed {
+            frequency_hz: m.frequency_hz,
+            acceleration_mps2: m.acceleration_mps2,
+            phase_deg: m.phase_deg,
+        });
     }
     if pedestrians.is_empty() {
-        return bad("no pedestrians".to_string());
+        return Err(SolverError::NoPedestrians);
     }
     for (i, p) in pedestrians.iter().enumerate() {
         p.params
             .validate()
-            .map_err(|e| GaitError::Invalid(format!("pedestrian {i}: {e}")))?;
+            .map_err(|reason| SolverError::Pedestrian {
+                pedestrian: i,
+                reason,
+            })?;
         if !(p.entry_time_s.is_finite() && p.entry_time_s >= 0.0 && p.x0_m.is_finite()) {
-            return bad(format!(
-                "pedestrian {i}: entry_time_s must be ≥ 0 and x0_m finite"
-            ));
+            return Err(SolverError::Entry {
+                pedestrian: i,
+                entry_time_s: p.entry_time_s,
+                x0_m: p.x0_m,
+            });
         }
     }
     if settings.integrator == GaitIntegrator::Ab4 {
-        ab4_stable(surface, pedestrians, settings.dt_s)?;
+        ab4_stable(surface, pedestrians, dt_s)?;
     }
     if let Surface::Modal(s) = surface {
-        if !(s.length_m.is_finite() && s.length_m > 0.0) {
-            return bad(format!(
-                "structure length must be positive, got {}",
-                s.length_m
-            ));
-        }
-        for (i, m) in s.modes.iter().enumerate() {
-            if !(m.mass_kg > 0.0 && m.frequency_hz > 0.0 && m.damping_ratio >= 0.0) {
-                return bad(format!(
-                    "mode {i}: mass and frequency must be positive, damping ≥ 0"
-                ));
-            }
-        }
-        if s.shape_tables().iter().any(|t| t.has_non_finite()) {
-            return bad("a mode shape is not finite on the path".to_string());
-        }
+        super::modal::validate_structure(s)?;
     }
     Ok(())
 }
@@ -351,7 +334,7 @@ fn ab4_stable(
     surface: &Surface,
     pedestrians: &[BipedalPedestrian],
     dt_s: f64,
-) -> Result<(), GaitError> {
+) -> Result<(), SolverError> {
     let legs = pedestrians.iter().enumerate().map(|(i, p)| {
         let k = p.params.leg_stiffness_n_per_m;
         (
@@ -377,11 +360,13 @@ fn ab4_stable(
         .chain(modes)
         .find(|(_, omega)| omega * dt_s > AB4_MAX_OMEGA_DT)
     {
-        Some((what, omega)) => Err(GaitError::Invalid(format!(
-            "ab4 would be unstable: ω·dt = {:.3} for {what} at dt {dt_s} s (ab4 needs ≤ {AB4_MAX_OMEGA_DT}); use dt ≤ {:.1e} s or integrator rk4",
-            omega * dt_s,
-            AB4_MAX_OMEGA_DT / omega
-        ))),
+        Some((what, omega)) => Err(SolverError::Ab4Unstable {
+            omega_dt: omega * dt_s,
+            what,
+            dt_s,
+            limit: AB4_MAX_OMEGA_DT,
+            max_dt_s: AB4_MAX_OMEGA_DT / omega,
+        }),
         None => Ok(()),
     }
 }

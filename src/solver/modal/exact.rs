@@ -13,8 +13,11 @@
 //! forcings, where Q (O(h) small, from the bodies only) depends on φ alone: the state enters
 //! the step through a few multiply-adds, which is what makes this faster than RK4.
 
-use super::kernel::{ActiveSet, ModeVector, Outputs, Recorder, Walker, dot};
-use super::{BodyCoefficients, Model};
+use super::groups::{ActiveGroup, ActiveSet};
+use super::record::{Outputs, PointRecorder};
+use super::vector::{ModeVector, dot};
+use super::{BodyCoefficients, LinearSystem};
+use crate::solver::error::SolverError;
 use nalgebra::Matrix4;
 
 /// Exact step of ẍ + d ẋ + ω² x = q(t) for q linear over the step.
@@ -52,7 +55,7 @@ impl Propagator {
 /// A body's propagator and how its interaction force at the step end depends on the surface
 /// there: F_int = c_p ŵ + k_p û + α u̇_s + β u_s, with (û, ŵ) its free-motion predictor.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct BodyPropagator {
+struct BodyPropagator {
     step: Propagator,
     alpha_n_s_per_m: f64,
     beta_n_per_m: f64,
@@ -71,8 +74,17 @@ impl BodyPropagator {
     }
 }
 
+/// The exact scheme's part of an SMD body's state.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct ExactBody {
+    /// The body's forcing (c_p u̇_s + k_p u_s)/m_p at the step start, m/s².
+    forcing_mps2: f64,
+    /// The body's step propagator, made on first use.
+    propagator: Option<BodyPropagator>,
+}
+
 /// The mode propagators as mode vectors.
-struct Modes<V> {
+struct ModePropagators<V> {
     e00: V,
     e01: V,
     e10: V,
@@ -83,7 +95,7 @@ struct Modes<V> {
     g1v: V,
 }
 
-impl<V: ModeVector> Modes<V> {
+impl<V: ModeVector> ModePropagators<V> {
     /// Free motion plus the response to the start forcings `q`: (ys, vs) = E (y, v) + g0 q.
     #[inline(always)]
     fn predict(&self, y: &V, v: &V, q: &V, ys: &mut V, vs: &mut V) {
@@ -111,7 +123,7 @@ impl<V: ModeVector> Modes<V> {
     }
 }
 
-impl<V: ModeVector> Walker<'_, V> {
+impl<V: ModeVector> ActiveGroup<'_, V, ExactBody> {
     /// Add this group's forcing at the step start to `load` (N, per mode) from the state
     /// (y, v); keep the body's own forcing and its |ü_p|.
     #[inline(always)]
@@ -127,7 +139,7 @@ impl<V: ModeVector> Walker<'_, V> {
                     .max_acceleration_mps2
                     .max((f_int * b.inv_mass_per_kg).abs());
             }
-            b.forcing_mps2 =
+            b.scheme.forcing_mps2 =
                 (b.damping_n_s_per_m * vs + b.stiffness_n_per_m * us) * b.inv_mass_per_kg;
             f_n += f_int;
         }
@@ -144,7 +156,7 @@ impl<V: ModeVector> Walker<'_, V> {
         &mut self,
         ys: &V,
         vs: &V,
-        modes: &Modes<V>,
+        modes: &ModePropagators<V>,
         dt_s: f64,
         load: &mut V,
         coupling: &mut [f64],
@@ -154,10 +166,11 @@ impl<V: ModeVector> Walker<'_, V> {
         if let Some(b) = &mut self.body {
             let coefficients = b.coefficients;
             let bp = *b
+                .scheme
                 .propagator
                 .get_or_insert_with(|| BodyPropagator::new(&coefficients, dt_s));
             let [[e00, e01], [e10, e11]] = bp.step.e;
-            let q0 = b.forcing_mps2;
+            let q0 = b.scheme.forcing_mps2;
             b.stage_u_m = e00 * b.u_m + e01 * b.w_mps + bp.step.g0[0] * q0;
             b.stage_w_mps = e10 * b.u_m + e11 * b.w_mps + bp.step.g0[1] * q0;
             f_n += b.damping_n_s_per_m * b.stage_w_mps
@@ -188,7 +201,7 @@ impl<V: ModeVector> Walker<'_, V> {
     fn finish_exact(&mut self, y: &V, v: &V) {
         let phi = &self.phi[2];
         if let Some(b) = &mut self.body
-            && let Some(bp) = b.propagator
+            && let Some(bp) = b.scheme.propagator
         {
             let q1 = (b.damping_n_s_per_m * dot(phi, v) + b.stiffness_n_per_m * dot(phi, y))
                 * b.inv_mass_per_kg;
@@ -233,10 +246,10 @@ fn solve_near_identity(q: &mut [f64], b: &mut [f64]) {
 
 /// The exact-propagator scheme (module docs), one sample per step.
 pub(super) fn step_loop<V: ModeVector>(
-    model: &Model,
+    model: &LinearSystem,
     steps: usize,
     record_series: bool,
-) -> Result<Outputs, String> {
+) -> Result<Outputs, SolverError> {
     let modes = &model.modes;
     let m = modes.len();
     let h = model.dt_s;
@@ -252,7 +265,7 @@ pub(super) fn step_loop<V: ModeVector>(
         })
         .collect();
     let of = |f: fn(&Propagator) -> f64| V::from_fn(m, |i| f(&props[i]));
-    let mp = Modes::<V> {
+    let mp = ModePropagators::<V> {
         e00: of(|p| p.e[0][0]),
         e01: of(|p| p.e[0][1]),
         e10: of(|p| p.e[1][0]),
@@ -265,8 +278,8 @@ pub(super) fn step_loop<V: ModeVector>(
     let inv_mass = V::from_fn(m, |i| 1.0 / modes[i].mass_kg);
     let damping = V::from_fn(m, |i| modes[i].damping_n_s_per_m / modes[i].mass_kg);
     let stiffness = V::from_fn(m, |i| modes[i].stiffness_n_per_m / modes[i].mass_kg);
-    let mut recorder = Recorder::<V>::new(model, steps, record_series);
-    let mut set = ActiveSet::new(model);
+    let mut recorder = PointRecorder::<V>::new(model, steps, record_series);
+    let mut set = ActiveSet::<V, ExactBody>::new(model);
     let zeros = V::from_fn(m, |_| 0.0);
     let (mut y, mut v, mut q, mut ydd) =
         (zeros.clone(), zeros.clone(), zeros.clone(), zeros.clone());
@@ -319,10 +332,7 @@ pub(super) fn step_loop<V: ModeVector>(
             w.finish_exact(&y, &v);
         }
         if !y.values().iter().chain(v.values()).all(|x| x.is_finite()) {
-            return Err(format!(
-                "the solution blew up (non-finite state) at t = {:.4} s",
-                t_s + h
-            ));
+            return Err(SolverError::BlewUp { t_s: t_s + h });
         }
     }
     Ok(recorder.finish(set))

@@ -9,14 +9,18 @@
 //! - body: m_p ü_p + c_p (u̇_p − u̇_s) + k_p (u_p − u_s) = 0 (Eq. 12), u_s = Σ_i φ_i(x_p) y_i (Eq. 13).
 //!
 //! An MF group has null body parameters (Sec. 3.1) and no DOF. Off the structure a group has
-//! φ = 0: it neither loads nor couples, so the step loop ([`kernel`]) only visits the groups
-//! on the structure during the step (an active set ordered by entry time), and specialises
-//! the loops over modes at compile time for one to three modes.
+//! φ = 0: it neither loads nor couples, so the step loops ([`rk4`], [`exact`]) only visit the
+//! groups on the structure during the step (an active set ordered by entry time, [`groups`]),
+//! and specialise the loops over modes at compile time for one to three modes ([`vector`]).
 
 mod exact;
-mod kernel;
+mod groups;
+mod record;
+mod rk4;
+mod vector;
 
-use crate::metrics::Series;
+use super::error::SolverError;
+use super::response::{Counters, PointResponse, Response};
 use crate::pedestrian::linear::{Body, HarmonicSum, LinearPedestrian, Pacing};
 use crate::structure::{ShapeTable, Structure};
 use std::ops::Range;
@@ -49,7 +53,7 @@ pub struct SolverSettings {
     /// Fixed simulated time from t = 0, s, instead of "until the last group has left + tail";
     /// required when a group stands still.
     pub duration_s: Option<f64>,
-    /// Also return the full time histories as a [`Series`].
+    /// Also return the full time histories as a [`Series`](super::response::Series).
     pub record_series: bool,
 }
 
@@ -66,15 +70,6 @@ impl Default for SolverSettings {
     }
 }
 
-/// Acceleration history at one response point.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PointResponse {
-    /// Response point name (as in the structure).
-    pub name: String,
-    /// Vertical acceleration Σ_i φ_i(x_r) ÿ_i at t = n·dt, n = 0..=steps, m/s².
-    pub acceleration_mps2: Vec<f64>,
-}
-
 /// What a group experienced.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PedestrianResponse {
@@ -83,22 +78,10 @@ pub struct PedestrianResponse {
     pub body_acceleration_max_mps2: Option<f64>,
 }
 
-/// Result of one crossing.
-#[derive(Clone, Debug)]
-pub struct ModalResponse {
-    /// Sample interval (the step), s.
-    pub dt_s: f64,
-    /// Sample ranges during which at least one group is on the structure (sorted, disjoint):
-    /// the window of a_max and a_rms.
-    pub window: Vec<Range<usize>>,
-    /// One history per response point, in structure order.
-    pub points: Vec<PointResponse>,
-    /// One entry per group, in input order.
-    pub pedestrians: Vec<PedestrianResponse>,
-    /// t, then per point `a_<name>_mps2` and `y_<name>_m`, then per mode `y_mode<i>_m`
-    /// (1-based), when [`SolverSettings::record_series`] is set.
-    pub series: Option<Series>,
-}
+/// Result of one crossing: the window is the union of the groups' on-structure intervals; the
+/// series (when [`SolverSettings::record_series`] is set) holds per point `a_<name>_mps2` and
+/// `y_<name>_m`, then per mode `y_mode<i>_m` (1-based).
+pub type ModalResponse = Response<PedestrianResponse>;
 
 /// Most samples a run may produce per channel (≈ 1.6 GB of f64), to fail early on a typo.
 const MAX_SAMPLES: f64 = 2e8;
@@ -111,57 +94,135 @@ pub fn solve(
     structure: &Structure,
     pedestrians: &[LinearPedestrian],
     settings: &SolverSettings,
-) -> Result<ModalResponse, String> {
-    let model = Model::new(structure, pedestrians, settings)?;
+) -> Result<ModalResponse, SolverError> {
+    let model = LinearSystem::new(structure, pedestrians, settings)?;
     let end_s = run_end_s(structure.length_m, pedestrians, settings)?;
     let steps = (end_s / settings.dt_s - 1e-9).ceil().max(1.0);
     if steps > MAX_SAMPLES {
-        return Err(format!(
-            "{steps:.0} steps of {} s exceed the limit of {MAX_SAMPLES:.0}",
-            settings.dt_s
-        ));
+        return Err(SolverError::TooManySteps {
+            steps,
+            dt_s: settings.dt_s,
+            limit: MAX_SAMPLES,
+        });
     }
-    let window = window(
-        structure.length_m,
-        pedestrians,
-        settings.dt_s,
-        steps as usize,
-    );
-    kernel::run(
-        &model,
-        settings.integrator,
-        steps as usize,
+    let steps = steps as usize;
+    let window = window(structure.length_m, pedestrians, settings.dt_s, steps);
+    let out = match (settings.integrator, model.modes.len()) {
+        (Integrator::Rk4, 1) => rk4::step_loop::<[f64; 1]>(&model, steps, settings.record_series),
+        (Integrator::Rk4, 2) => rk4::step_loop::<[f64; 2]>(&model, steps, settings.record_series),
+        (Integrator::Rk4, 3) => rk4::step_loop::<[f64; 3]>(&model, steps, settings.record_series),
+        (Integrator::Rk4, _) => rk4::step_loop::<Vec<f64>>(&model, steps, settings.record_series),
+        (Integrator::Exact, 1) => {
+            exact::step_loop::<[f64; 1]>(&model, steps, settings.record_series)
+        }
+        (Integrator::Exact, 2) => {
+            exact::step_loop::<[f64; 2]>(&model, steps, settings.record_series)
+        }
+        (Integrator::Exact, 3) => {
+            exact::step_loop::<[f64; 3]>(&model, steps, settings.record_series)
+        }
+        (Integrator::Exact, _) => {
+            exact::step_loop::<Vec<f64>>(&model, steps, settings.record_series)
+        }
+    }?;
+    let scheme_steps = steps as u64;
+    let counters = match settings.integrator {
+        Integrator::Rk4 => Counters {
+            steps: scheme_steps,
+            rk4_steps: scheme_steps,
+            ..Counters::default()
+        },
+        Integrator::Exact => Counters {
+            steps: scheme_steps,
+            exact_steps: scheme_steps,
+            ..Counters::default()
+        },
+    };
+    Ok(Response {
+        dt_s: model.dt_s,
         window,
-        settings.record_series,
-    )
+        points: model
+            .point_names
+            .into_iter()
+            .zip(out.accelerations)
+            .map(|(name, acceleration_mps2)| PointResponse {
+                name,
+                acceleration_mps2,
+            })
+            .collect(),
+        pedestrians: out
+            .body_max
+            .into_iter()
+            .map(|body_acceleration_max_mps2| PedestrianResponse {
+                body_acceleration_max_mps2,
+            })
+            .collect(),
+        series: out.series,
+        counters,
+    })
 }
 
 fn run_end_s(
     length_m: f64,
     pedestrians: &[LinearPedestrian],
     settings: &SolverSettings,
-) -> Result<f64, String> {
+) -> Result<f64, SolverError> {
     if let Some(d) = settings.duration_s {
         return if d.is_finite() && d > 0.0 {
             Ok(d)
         } else {
-            Err(format!("duration must be positive, got {d} s"))
+            Err(SolverError::Duration { duration_s: d })
         };
     }
     if !(settings.tail_s.is_finite() && settings.tail_s >= 0.0) {
-        return Err(format!("tail must be ≥ 0 s, got {} s", settings.tail_s));
+        return Err(SolverError::Tail {
+            tail_s: settings.tail_s,
+        });
     }
     let last_off = pedestrians
         .iter()
         .map(|p| p.on_interval_s(length_m).1)
         .fold(f64::NEG_INFINITY, f64::max);
     if last_off == f64::INFINITY {
-        Err("a pedestrian stands still (speed 0) and never leaves: set a duration".into())
+        Err(SolverError::StandsStill)
     } else if last_off == f64::NEG_INFINITY {
-        Err("no pedestrians: set a duration to simulate the structure alone".into())
+        Err(SolverError::NoPedestriansNoDuration)
     } else {
         Ok(last_off + settings.tail_s)
     }
+}
+
+/// Checks the structure both solvers need: a positive length, modes with positive mass and
+/// frequency and damping ≥ 0, and mode shapes finite along the path; returns the shapes
+/// tabulated along the path (built once, used by the step loop).
+pub(crate) fn validate_structure(structure: &Structure) -> Result<Vec<ShapeTable>, SolverError> {
+    let length_m = structure.length_m;
+    if !(length_m.is_finite() && length_m > 0.0) {
+        return Err(SolverError::Length { length_m });
+    }
+    for (i, m) in structure.modes.iter().enumerate() {
+        let ok = m.mass_kg > 0.0 && m.frequency_hz > 0.0 && m.damping_ratio >= 0.0;
+        if !(ok
+            && m.mass_kg.is_finite()
+            && m.frequency_hz.is_finite()
+            && m.damping_ratio.is_finite())
+        {
+            return Err(SolverError::Mode {
+                mode: i + 1,
+                mass_kg: m.mass_kg,
+                frequency_hz: m.frequency_hz,
+                damping_ratio: m.damping_ratio,
+            });
+        }
+    }
+    let tables = structure.shape_tables();
+    if let Some(i) = tables.iter().position(ShapeTable::has_non_finite) {
+        return Err(SolverError::Shape {
+            mode: i + 1,
+            length_m,
+        });
+    }
+    Ok(tables)
 }
 
 /// Union of the groups' on-structure intervals as sample ranges within 0..=steps.
@@ -223,7 +284,7 @@ struct ModeCoefficients {
 }
 
 /// The validated linear system (Eqs. 12–16), ready for the step loop.
-struct Model {
+struct LinearSystem {
     dt_s: f64,
     modes: Vec<ModeCoefficients>,
     groups: Vec<Group>,
@@ -232,59 +293,41 @@ struct Model {
     point_names: Vec<String>,
 }
 
-impl Model {
+impl LinearSystem {
     fn new(
         structure: &Structure,
         pedestrians: &[LinearPedestrian],
         settings: &SolverSettings,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, SolverError> {
         let dt_s = settings.dt_s;
         if !(dt_s.is_finite() && dt_s > 0.0) {
-            return Err(format!("time step must be positive, got {dt_s} s"));
+            return Err(SolverError::TimeStep { dt_s });
         }
+        let tables = validate_structure(structure)?;
         let length = structure.length_m;
-        if !(length.is_finite() && length > 0.0) {
-            return Err(format!("structure length must be positive, got {length} m"));
-        }
-        let mut omega_max: f64 = 0.0;
-        for (i, m) in structure.modes.iter().enumerate() {
-            let ok = m.mass_kg > 0.0 && m.frequency_hz > 0.0 && m.damping_ratio >= 0.0;
-            if !(ok
-                && m.mass_kg.is_finite()
-                && m.frequency_hz.is_finite()
-                && m.damping_ratio.is_finite())
-            {
-                return Err(format!(
-                    "mode {}: mass and frequency must be positive and damping ≥ 0, got {} kg, {} Hz, {}",
-                    i + 1,
-                    m.mass_kg,
-                    m.frequency_hz,
-                    m.damping_ratio
-                ));
-            }
-            omega_max = omega_max.max(m.omega());
-        }
-        let tables = structure.shape_tables();
-        if let Some(i) = tables.iter().position(ShapeTable::has_non_finite) {
-            return Err(format!(
-                "mode {}: the shape is not finite somewhere on 0–{length} m",
-                i + 1
-            ));
-        }
+        let mut omega_max = structure
+            .modes
+            .iter()
+            .map(|m| m.omega())
+            .fold(0.0, f64::max);
         if let Some(p) = structure
             .points
             .iter()
             .find(|p| !(p.x_m >= 0.0 && p.x_m <= length))
         {
-            return Err(format!(
-                "response point {} at {} m is outside the path 0–{length} m",
-                p.name, p.x_m
-            ));
+            return Err(SolverError::PointOutside {
+                name: p.name.clone(),
+                x_m: p.x_m,
+                length_m: length,
+            });
         }
         let mut groups = Vec::with_capacity(pedestrians.len());
         for (i, p) in pedestrians.iter().enumerate() {
             p.validate(length)
-                .map_err(|e| format!("pedestrian {i}: {e}"))?;
+                .map_err(|reason| SolverError::Pedestrian {
+                    pedestrian: i,
+                    reason,
+                })?;
             let n = f64::from(p.count);
             let body = match p.body {
                 Body::Force => None,
@@ -311,11 +354,11 @@ impl Model {
             });
         }
         if omega_max * dt_s >= MAX_OMEGA_DT {
-            return Err(format!(
-                "time step {dt_s} s is too large for the fastest oscillator ({:.3} Hz): need dt < {:.3e} s",
-                omega_max / std::f64::consts::TAU,
-                MAX_OMEGA_DT / omega_max
-            ));
+            return Err(SolverError::StepTooLarge {
+                dt_s,
+                frequency_hz: omega_max / std::f64::consts::TAU,
+                max_dt_s: MAX_OMEGA_DT / omega_max,
+            });
         }
         let point_phi = structure
             .points
