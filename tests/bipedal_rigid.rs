@@ -337,14 +337,18 @@ fn lone_walker_matches_generic_path_with(integrator: GaitIntegrator) {
     ];
     for (params, initial) in cases {
         let lone = at_origin(params, initial);
+        // Given initial conditions: no convergence walk of its own in the counters.
         let late = BipedalPedestrian {
             entry_time_s: 100.0,
+            initial: InitialConditions::Given,
             ..lone
         };
-        let reference = simulate(&Surface::Rigid, &[lone, late], &settings)
-            .expect("valid run")
-            .pedestrians[0]
-            .clone();
+        let generic = simulate(&Surface::Rigid, &[lone, late], &settings).expect("valid run");
+        let reference = generic.pedestrians[0].clone();
+        let c = generic.counters;
+        assert_eq!(c.rk4_steps + c.ab4_steps, c.steps, "{c:?}");
+        // The run's own events, and those of the rigid-ground walk that converged its start.
+        assert!(c.gait_events >= reference.events.len() as u64, "{c:?}");
         for record_series in [false, true] {
             let settings = GaitSettings {
                 record_series,
@@ -355,6 +359,11 @@ fn lone_walker_matches_generic_path_with(integrator: GaitIntegrator) {
                 r.pedestrians[0], reference,
                 "{integrator:?} {params:?} {initial:?}, record {record_series}"
             );
+            // The lone-walker path counts its steps as the generic one does (a walk that fails
+            // ends a lone run early, but not the run with a pedestrian still to come).
+            if reference.status.is_walking() {
+                assert_eq!(r.counters, c, "{integrator:?} {params:?} {initial:?}");
+            }
         }
     }
 }

@@ -1,7 +1,7 @@
 //! The lone-walker fast path: a lone pedestrian on rigid ground or a platform, stepped between
-//! its events by a loop of its own. It exists for speed only (the gait benchmark's single
-//! walker runs ≈ 1.5× faster than through the generic step: its parameters, feet and state
-//! stay in registers, and single and double support get code of their own); it calls the
+//! its events by a loop of its own. It exists for speed only (a lone walker is the gait
+//! benchmark's and the tables' case: its parameters, feet and state stay in registers, and
+//! single and double support get code of their own, `benches/gait.rs`); it calls the
 //! generic step's stage, leg, rate and event code ([`Biped::rk4_uncoupled`],
 //! [`Biped::legs_on`], [`Biped::rate_as`], [`Biped::event_value`], [`Biped::status_at`]), and
 //! the bit-identity test (`tests/bipedal_rigid.rs`, a lone walker against the same walker
