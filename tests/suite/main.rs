@@ -5,6 +5,7 @@
 //! parquet, and linking them was most of a fresh `cargo test`. Run one area with
 //! `cargo test --test suite bipedal_rigid::`, or one test by its name.
 
+mod architecture;
 mod bipedal_common;
 mod linear_support;
 
