@@ -5,6 +5,8 @@
 //! orchestrating the batch. The numerical core (`structure`, `pedestrian`, `solver`, `metrics`)
 //! knows nothing about files.
 
+#![warn(missing_docs)]
+
 pub mod metrics;
 pub mod output;
 pub mod pedestrian;

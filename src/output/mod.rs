@@ -1,7 +1,7 @@
 //! Outputs: Parquet tables (zstd, provenance in the footer key-value metadata), the manifest,
 //! and reading them back for `stride check` and `stride merge`.
 
-pub mod summary;
+pub(crate) mod summary;
 pub mod table;
 
 pub use table::{ColumnType, Row, Schema, Table, Value};

@@ -74,12 +74,22 @@ pub enum ModeShape {
     /// Σ c_k x^k, coefficients from k = 0.
     Polynomial(Vec<f64>),
     /// sin(n π x / L): n half-waves over a length L (m).
-    Sine { length_m: f64, half_waves: u32 },
+    Sine {
+        /// L, m.
+        length_m: f64,
+        /// n.
+        half_waves: u32,
+    },
     /// Piecewise-linear through (x, φ) points sorted by x; constant beyond the ends.
     Table(Vec<(f64, f64)>),
     /// `shape(x)` for x ≤ about, `−shape(2·about − x)` beyond: an antisymmetric continuation
     /// (used for Złotnicka's first mode, docs/models.md "Structures").
-    Mirror { about_m: f64, shape: Box<ModeShape> },
+    Mirror {
+        /// The point of antisymmetry, m.
+        about_m: f64,
+        /// The shape up to `about_m`.
+        shape: Box<ModeShape>,
+    },
     /// Already sampled (a study tabulates each declared shape once, not per run).
     Sampled(ShapeTable),
 }

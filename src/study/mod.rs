@@ -6,13 +6,13 @@
 
 pub mod build;
 pub mod check;
-pub mod correlate;
-pub mod expr;
-pub mod keypath;
+pub(crate) mod correlate;
+pub(crate) mod expr;
+pub(crate) mod keypath;
 pub mod located;
 pub mod names;
 pub mod param;
-pub mod shapes;
+pub(crate) mod shapes;
 pub mod spec;
 pub mod visit;
 

@@ -62,16 +62,35 @@ impl fmt::Display for Cell {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Dist {
     /// Uniform on [low, high).
-    Uniform { low: f64, high: f64 },
+    Uniform {
+        /// Lower end.
+        low: f64,
+        /// Upper end (excluded).
+        high: f64,
+    },
     /// Normal with mean and standard deviation.
-    Normal { mean: f64, sd: f64 },
+    Normal {
+        /// Mean.
+        mean: f64,
+        /// Standard deviation.
+        sd: f64,
+    },
     /// Log-normal given by the mean and sd of the variable itself.
-    LogNormal { mean: f64, sd: f64 },
+    LogNormal {
+        /// Mean of the variable (not of its logarithm).
+        mean: f64,
+        /// Standard deviation of the variable.
+        sd: f64,
+    },
     /// Normal restricted to [min, max] by rejection.
     TruncatedNormal {
+        /// Mean of the normal before truncation.
         mean: f64,
+        /// Its standard deviation.
         sd: f64,
+        /// Smallest value kept.
         min: f64,
+        /// Largest value kept.
         max: f64,
     },
 }
@@ -152,7 +171,9 @@ pub enum Kind<T> {
     Random(Dist),
     /// A draw per Monte Carlo sample from listed values, with optional weights.
     Choice {
+        /// The values to choose from.
         values: Vec<T>,
+        /// Relative weight of each value; equal weights when absent.
         weights: Option<Vec<f64>>,
     },
     /// Set row by row by `cases:` (one value per case row).
