@@ -40,6 +40,11 @@ struct Exec {
     /// Also write time histories to series/ (as `record: true` on every scenario).
     #[arg(long)]
     series: bool,
+    /// When done, print the time of each stage (load, build, solve, metrics, rows, write,
+    /// summary) and the solver's counters (steps by scheme, gait events, event-location
+    /// iterations). The same figures are in manifest.json and in the `RUST_LOG=info` log.
+    #[arg(short, long)]
+    verbose: bool,
 }
 
 #[derive(Subcommand, Debug)]
@@ -110,6 +115,7 @@ fn options(exec: Exec, shard: Option<Shard>, resume: bool) -> Result<RunOptions,
         series: exec.series,
         shard,
         resume,
+        verbose: exec.verbose,
     })
 }
 

@@ -44,9 +44,15 @@ impl Provenance {
 /// Rows per Parquet row group.
 pub const ROW_GROUP_ROWS: usize = 65_536;
 
-/// Write `table` to `path` as Parquet: written to `path.tmp` first and renamed when closed,
-/// so a file under its final name is always complete.
-pub fn write_parquet(path: &Path, table: &Table, prov: &Provenance) -> io::Result<()> {
+/// Write `table` to `path` as Parquet, with the provenance and `extra` key-value pairs in its
+/// footer: written to `path.tmp` first and renamed when closed, so a file under its final name
+/// is always complete.
+pub fn write_parquet(
+    path: &Path,
+    table: &Table,
+    prov: &Provenance,
+    extra: &[(&str, String)],
+) -> io::Result<()> {
     if let Some(dir) = path.parent() {
         fs::create_dir_all(dir)?;
     }
@@ -55,7 +61,16 @@ pub fn write_parquet(path: &Path, table: &Table, prov: &Provenance) -> io::Resul
     let props = WriterProperties::builder()
         .set_compression(Compression::ZSTD(ZstdLevel::default()))
         .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
-        .set_key_value_metadata(Some(prov.key_values()))
+        .set_key_value_metadata(Some(
+            prov.key_values()
+                .into_iter()
+                .chain(
+                    extra
+                        .iter()
+                        .map(|(k, v)| KeyValue::new(k.to_string(), v.clone())),
+                )
+                .collect(),
+        ))
         .set_created_by(format!("stride {}", prov.version))
         .build();
     let batch = table.to_batch();
@@ -93,6 +108,12 @@ pub struct Manifest {
     pub wall_time_s: f64,
     /// Peak resident memory of the process that wrote the manifest, MB (Linux only).
     pub peak_rss_mb: Option<f64>,
+    /// The solvers' work summed over every run of the dataset (steps by scheme, gait events,
+    /// event-location iterations), from the footers of the `runs/` parts.
+    pub counters: std::collections::BTreeMap<String, u64>,
+    /// Wall time of each stage in the process that wrote the manifest, s (the per-run stages
+    /// summed over threads; zero for stages it did not run, e.g. solving in `stride merge`).
+    pub stage_seconds: std::collections::BTreeMap<String, f64>,
     /// Files written, relative to the study's output folder.
     pub files: Vec<String>,
 }

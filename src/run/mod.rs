@@ -9,6 +9,7 @@
 pub mod check;
 pub mod pipeline;
 mod shard;
+pub mod work;
 
 pub use shard::Shard;
 
@@ -50,6 +51,7 @@ pub fn init_logging() {
     let _ = tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
+        .with_ansi(std::io::stderr().is_terminal())
         .try_init();
 }
 
@@ -66,6 +68,8 @@ pub struct RunOptions {
     pub shard: Shard,
     /// Keep the complete parts of an interrupted run and solve only the rest.
     pub resume: bool,
+    /// Print the stage times and solver counters when done.
+    pub verbose: bool,
 }
 
 /// What a study run did.
@@ -83,6 +87,10 @@ pub struct RunReport {
     pub wall_s: f64,
     /// Whether the summary and manifest were written (the whole study is complete).
     pub finalized: bool,
+    /// Solver counters of the runs this process solved.
+    pub counters: crate::solver::Counters,
+    /// Wall time of each stage in this process (load excluded: the caller loads the study).
+    pub stages: work::Stages,
 }
 
 /// Run the runs of `opts.shard` and, if the study is then complete, write the summary and
@@ -149,6 +157,11 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
     let runs_schema = pipeline::runs_schema(study);
     let peds_schema = pipeline::pedestrians_schema();
     let series_schema = pipeline::series_schema();
+    let mut counters = crate::solver::Counters::default();
+    let mut stages = work::Stages {
+        load_s: study.load_s,
+        ..work::Stages::default()
+    };
     for (a, b) in chunks {
         let results: Vec<pipeline::RunResult> = pool.install(|| {
             (a..b)
@@ -163,18 +176,27 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
         let mut runs = Table::with_schema(&runs_schema);
         let mut peds = Table::with_schema(&peds_schema);
         let mut series = Table::with_schema(&series_schema);
+        let mut part_counters = crate::solver::Counters::default();
         for r in results {
             failed += u64::from(!r.ok);
+            part_counters.add(&r.counters);
+            stages.add(&r.stages);
             runs.push(r.run);
             r.pedestrians.into_iter().for_each(|p| peds.push(p));
             r.series.into_iter().for_each(|s| series.push(s));
         }
+        counters.add(&part_counters);
+        let mut lap = work::Lap::start();
         let name = output::part_name(a);
         if !series.is_empty() {
-            output::write_parquet(&dir.join("series").join(&name), &series, &prov).map_err(io)?;
+            output::write_parquet(&dir.join("series").join(&name), &series, &prov, &[])
+                .map_err(io)?;
         }
-        output::write_parquet(&dir.join("pedestrians").join(&name), &peds, &prov).map_err(io)?;
-        output::write_parquet(&dir.join("runs").join(&name), &runs, &prov).map_err(io)?;
+        output::write_parquet(&dir.join("pedestrians").join(&name), &peds, &prov, &[])
+            .map_err(io)?;
+        let footer = [(work::FOOTER_KEY, work::footer_value(&part_counters))];
+        output::write_parquet(&dir.join("runs").join(&name), &runs, &prov, &footer).map_err(io)?;
+        lap.lap(&mut stages.write_s);
         progress.log_chunk(b - range.start, range.end - range.start);
     }
     progress.finish();
@@ -185,10 +207,21 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
         .sum::<std::io::Result<u64>>()
         .map_err(io)?
         == total;
-    let wall_s = start.elapsed().as_secs_f64();
     if complete {
-        finalize(study, &dir, wall_s)?;
+        stages = finalize(study, &dir, start, stages)?;
     }
+    let wall_s = start.elapsed().as_secs_f64();
+    tracing::info!(
+        study = %study.spec.study.value,
+        "stages (s): {}; counters: {}",
+        stages
+            .named()
+            .iter()
+            .map(|(n, s)| format!("{n} {s:.3}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        work::footer_value(&counters)
+    );
     Ok(RunReport {
         dir,
         solved: todo,
@@ -196,7 +229,22 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
         runs: range.end - range.start,
         wall_s,
         finalized: complete,
+        counters,
+        stages,
     })
+}
+
+impl RunReport {
+    /// The stage times and counters of this process, as `--verbose` prints them.
+    pub fn render_work(&self) -> String {
+        let counters = self
+            .counters
+            .named()
+            .iter()
+            .map(|(n, c)| (n.to_string(), *c))
+            .collect();
+        work::render(&counters, &self.stages)
+    }
 }
 
 /// Runs [first, end) of one part.
@@ -218,9 +266,17 @@ fn count_failed(parts: impl Iterator<Item = PathBuf>) -> std::io::Result<u64> {
 }
 
 /// Check that `dir` holds every run of `study` exactly once, then write `summary.parquet`
-/// (streamed in run order) and `manifest.json`.
-pub fn finalize(study: &Study, dir: &Path, wall_s: f64) -> Result<(), String> {
+/// (streamed in run order) and `manifest.json`, with the wall time since `start` and the
+/// process's `stages`; returns them with the summary's own time added.
+pub fn finalize(
+    study: &Study,
+    dir: &Path,
+    start: Instant,
+    mut stages: work::Stages,
+) -> Result<work::Stages, String> {
+    let mut lap = work::Lap::start();
     let io = |e: std::io::Error| format!("{}: {e}", dir.display());
+    let mut counters = std::collections::BTreeMap::new();
     let total = study.run_count();
     let mut next = 0u64;
     let metrics: Vec<String> = pipeline::runs_schema(study)
@@ -232,6 +288,9 @@ pub fn finalize(study: &Study, dir: &Path, wall_s: f64) -> Result<(), String> {
     let mut failed = 0u64;
     for (first, path) in output::part_files(&dir.join("runs")).map_err(io)? {
         let (kv, _) = output::footer(&path).map_err(io)?;
+        if let Some((_, v)) = kv.iter().find(|(k, _)| k == work::FOOTER_KEY) {
+            work::add_footer_value(v, &mut counters);
+        }
         if !kv
             .iter()
             .any(|(k, v)| k == "stride.study_sha256" && *v == study.hash)
@@ -282,7 +341,8 @@ pub fn finalize(study: &Study, dir: &Path, wall_s: f64) -> Result<(), String> {
         ));
     }
     let prov = provenance(study);
-    output::write_parquet(&dir.join("summary.parquet"), &summary.finish(), &prov).map_err(io)?;
+    output::write_parquet(&dir.join("summary.parquet"), &summary.finish(), &prov, &[])
+        .map_err(io)?;
     let mut files = vec!["summary.parquet".to_string()];
     for t in TABLES {
         for (_, p) in output::part_files(&dir.join(t)).map_err(io)? {
@@ -293,6 +353,7 @@ pub fn finalize(study: &Study, dir: &Path, wall_s: f64) -> Result<(), String> {
         }
     }
     files.push("manifest.json".into());
+    lap.lap(&mut stages.summary_s);
     let manifest = output::Manifest {
         stride_version: prov.version.clone(),
         study: prov.study.clone(),
@@ -301,11 +362,18 @@ pub fn finalize(study: &Study, dir: &Path, wall_s: f64) -> Result<(), String> {
         seed: prov.seed,
         runs: total,
         failed,
-        wall_time_s: wall_s,
+        wall_time_s: start.elapsed().as_secs_f64(),
         peak_rss_mb: output::peak_rss_mb(),
+        counters,
+        stage_seconds: stages
+            .named()
+            .iter()
+            .map(|(n, s)| (n.to_string(), *s))
+            .collect(),
         files,
     };
-    output::write_manifest(dir, &manifest).map_err(io)
+    output::write_manifest(dir, &manifest).map_err(io)?;
+    Ok(stages)
 }
 
 /// The summary group of run `index`: scenario, case and grid coordinates (samples pooled).
@@ -490,6 +558,9 @@ pub fn cli_run(path: &Path, opts: &RunOptions) -> Result<u8, String> {
             "  (shard done; `stride merge` when all shards are)"
         }
     );
+    if opts.verbose {
+        eprint!("{}", report.render_work());
+    }
     Ok(u8::from(report.failed > 0))
 }
 
@@ -512,7 +583,11 @@ pub fn cli_merge(dir: &Path, study_file: Option<&Path>) -> Result<u8, String> {
     };
     let study = load(&file)?;
     let start = Instant::now();
-    finalize(&study, dir, start.elapsed().as_secs_f64())?;
+    let stages = work::Stages {
+        load_s: study.load_s,
+        ..work::Stages::default()
+    };
+    finalize(&study, dir, start, stages)?;
     println!(
         "{}: merged {} run(s) → {}",
         study.spec.study.value,
@@ -544,6 +619,9 @@ pub fn cli_check(paths: &[PathBuf], opts: &RunOptions) -> Result<u8, String> {
             output::read_dataset(&report.dir.join("pedestrians")).map_err(|e| e.to_string())?;
         let rows = check::compare(&study, &runs, &peds);
         print!("{}", check::render(&study, &rows));
+        if opts.verbose {
+            eprint!("{}", report.render_work());
+        }
         missed += rows.iter().filter(|r| !r.pass).count();
     }
     Ok(u8::from(missed > 0))

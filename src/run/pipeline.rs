@@ -1,6 +1,7 @@
 //! One run, start to end: build the run's inputs from the study, solve, compute metrics, and
 //! turn them into output rows. A failing run becomes a row with `status` and `error`.
 
+use super::work::{Lap, Stages};
 use crate::metrics::gait::pedestrian_metrics;
 use crate::metrics::structural::{PointMetrics, UkNaFactors, response_metrics};
 use crate::output::{ColumnType, Row, Schema, Value};
@@ -10,7 +11,7 @@ use crate::solver::bipedal::{
     self, BipedalPedestrian, DEFAULT_TRANSIENT_S, EventKind, GaitEvent, GaitResponse, GaitSettings,
 };
 use crate::solver::modal::{self, PedestrianResponse, SolverSettings};
-use crate::solver::response::{GaitStatus, Response, Series};
+use crate::solver::response::{Counters, GaitStatus, Response, Series};
 use crate::structure::Surface;
 use crate::study::build;
 use crate::study::spec::{ModelSpec, ScenarioSpec};
@@ -27,6 +28,10 @@ pub struct RunResult {
     pub pedestrians: Vec<Row>,
     /// Its rows in `series/` (empty unless recorded).
     pub series: Vec<Row>,
+    /// What the solver did (zero for a run that failed before solving).
+    pub counters: Counters,
+    /// Time of the per-run stages: build, solve, metrics, rows.
+    pub stages: Stages,
 }
 
 /// What a solved run adds to its rows.
@@ -35,6 +40,7 @@ struct Solved {
     metrics: Row,
     pedestrians: Vec<Row>,
     series: Option<Series>,
+    counters: Counters,
 }
 
 /// The columns every run row starts with: identity and varying inputs.
@@ -60,9 +66,18 @@ fn identity(study: &Study, plan: &RunPlan) -> Row {
 
 /// Solve one run; never panics on bad values drawn at run time.
 pub fn execute(study: &Study, plan: &RunPlan, series: bool) -> RunResult {
+    let mut stages = Stages::default();
+    let mut lap = Lap::start();
     let mut run = identity(study, plan);
     let scenario = &study.spec.scenarios[plan.scenario];
-    match solve(study, plan, scenario, series || scenario.record) {
+    let solved = solve(
+        study,
+        plan,
+        scenario,
+        series || scenario.record,
+        (&mut lap, &mut stages),
+    );
+    let result = match solved {
         Ok(s) => {
             run.push(("status".into(), Value::Str("ok".into())));
             run.push(("error".into(), Value::Str(String::new())));
@@ -99,6 +114,8 @@ pub fn execute(study: &Study, plan: &RunPlan, series: bool) -> RunResult {
                 run,
                 pedestrians,
                 series,
+                counters: s.counters,
+                stages: Stages::default(),
             }
         }
         Err(e) => {
@@ -109,9 +126,13 @@ pub fn execute(study: &Study, plan: &RunPlan, series: bool) -> RunResult {
                 run,
                 pedestrians: vec![],
                 series: vec![],
+                counters: Counters::default(),
+                stages: Stages::default(),
             }
         }
-    }
+    };
+    lap.lap(&mut stages.rows_s);
+    RunResult { stages, ..result }
 }
 
 /// Long (tidy) form: one row per run, channel and sample; pivot on `channel` for a wide table.
@@ -245,6 +266,7 @@ fn solve(
     plan: &RunPlan,
     scenario: &ScenarioSpec,
     record: bool,
+    (lap, stages): (&mut Lap, &mut Stages),
 ) -> Result<Solved, String> {
     let picks = &plan.picks;
     if let Some(path) = study.bad_expr(plan) {
@@ -264,6 +286,7 @@ fn solve(
             metrics: structure_metrics(&structure.points, &at_rest, uk.as_ref()),
             pedestrians: Vec::new(),
             series: None,
+            counters: Counters::default(),
         });
     }
     let dt_s = study.spec.solver.dt.get(picks);
@@ -272,6 +295,7 @@ fn solve(
     let tail_s = scenario.tail.as_ref().map_or(0.0, |t| t.get(picks));
     let first = &study.spec.cohorts[&scenario.pedestrians[0].cohort.value];
     let mut metrics = Row::new();
+    let counters;
     let (structure_row, pedestrians, series) = if matches!(first.model.value, ModelSpec::Bipedal(_))
     {
         let (pedestrians, warnings) = build::bipedal_pedestrians(study, scenario, &members)?;
@@ -293,8 +317,11 @@ fn solve(
             record_series: record,
             ..GaitSettings::default()
         };
+        lap.lap(&mut stages.build_s);
         let response =
             bipedal::simulate(&surface, &pedestrians, &settings).map_err(|e| e.to_string())?;
+        lap.lap(&mut stages.solve_s);
+        counters = response.counters;
         let rows = bipedal_rows(&pedestrians, &response);
         let events: Vec<GaitEvent> = response
             .pedestrians
@@ -322,18 +349,23 @@ fn solve(
             duration_s,
             record_series: record,
         };
+        lap.lap(&mut stages.build_s);
         let response =
             modal::solve(structure, &pedestrians, &settings).map_err(|e| e.to_string())?;
+        lap.lap(&mut stages.solve_s);
+        counters = response.counters;
         let rows = linear_rows(&pedestrians, &response.pedestrians);
         let (structure_row, series) = respond(response, &surface, uk.as_ref())?;
         (structure_row, rows, series)
     };
     metrics.extend(structure_row);
+    lap.lap(&mut stages.metrics_s);
     Ok(Solved {
         members,
         metrics,
         pedestrians,
         series,
+        counters,
     })
 }
 

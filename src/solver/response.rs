@@ -68,6 +68,18 @@ impl Counters {
         self.gait_events += other.gait_events;
         self.root_iterations += other.root_iterations;
     }
+
+    /// Each count with its name (the names of the manifest's `counters`).
+    pub fn named(&self) -> [(&'static str, u64); 6] {
+        [
+            ("steps", self.steps),
+            ("rk4_steps", self.rk4_steps),
+            ("ab4_steps", self.ab4_steps),
+            ("exact_steps", self.exact_steps),
+            ("gait_events", self.gait_events),
+            ("root_iterations", self.root_iterations),
+        ]
+    }
 }
 
 /// How a bipedal pedestrian's walk ended.

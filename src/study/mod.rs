@@ -157,11 +157,14 @@ pub struct Study {
     pub exprs: Vec<expr::RunExpr>,
     /// Groups of correlated random inputs.
     pub copulas: Vec<correlate::Copula>,
+    /// Wall time of loading: reading, parsing, checking and sampling the shapes, s.
+    pub load_s: f64,
 }
 
 impl Study {
     /// Read, parse and validate a study file.
     pub fn load(path: &Path) -> Result<Study, StudyError> {
+        let start = std::time::Instant::now();
         let text = std::fs::read_to_string(path).map_err(|e| {
             StudyError::new(
                 path,
@@ -170,11 +173,14 @@ impl Study {
                 format!("cannot read study file: {e}"),
             )
         })?;
-        Study::from_text(path, text)
+        let mut study = Study::from_text(path, text)?;
+        study.load_s = start.elapsed().as_secs_f64();
+        Ok(study)
     }
 
     /// Parse and validate study text (`path` names it in errors and anchors relative files).
     pub fn from_text(path: &Path, text: String) -> Result<Study, StudyError> {
+        let start = std::time::Instant::now();
         // Parse: syntax, types, unknown keys and unknown names fail here, located.
         let mut spec: StudySpec =
             serde_saphyr::from_str(&text).map_err(|e| parse_error(path, &text, &e))?;
@@ -298,9 +304,13 @@ impl Study {
             shapes,
             exprs,
             copulas,
+            load_s: 0.0,
         };
         check::validate(&study)?;
-        Ok(study)
+        Ok(Study {
+            load_s: start.elapsed().as_secs_f64(),
+            ..study
+        })
     }
 
     /// Total number of runs.

@@ -126,6 +126,35 @@ fn threads_and_shards_give_identical_rows() {
     assert!(a.2.len() >= 4, "summary has a row per group and metric");
     assert_eq!(a, outputs(&two), "1 vs 2 threads");
     assert_eq!(a, outputs(&sharded), "unsharded vs 4 shards + merge");
+
+    // The manifest sums the solver's counters over every run, whoever solved them: the same
+    // for 1 and 2 threads and for shards merged by another process. Each MF/SMD crossing of
+    // the 6 m bridge takes ceil((6 m / v) / dt) RK4 steps (no tail).
+    let counters = |out: &Path| {
+        let text = std::fs::read_to_string(out.join("mc/manifest.json")).unwrap();
+        let m: serde_json::Value = serde_json::from_str(&text).unwrap();
+        m["counters"].clone()
+    };
+    let c = counters(&one);
+    assert_eq!(c, counters(&two), "counters, 1 vs 2 threads");
+    assert_eq!(
+        c,
+        counters(&sharded),
+        "counters, unsharded vs shards + merge"
+    );
+    let peds = read_dataset(&one.join("mc/pedestrians")).unwrap();
+    let expected: u64 = peds
+        .column("v")
+        .unwrap()
+        .iter()
+        .map(|v| {
+            let v = v.as_ref().and_then(|v| v.as_f64()).unwrap();
+            (6.0 / v / 0.002 - 1e-9).ceil() as u64
+        })
+        .sum();
+    assert_eq!(c["steps"], expected, "steps against the crossing times");
+    assert_eq!(c["rk4_steps"], expected, "every step is RK4 (the default)");
+    assert_eq!(c["gait_events"], 0, "no bipedal walker");
 }
 
 #[test]

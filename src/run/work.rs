@@ -1,0 +1,161 @@
+//! What a study's runs cost: the solver's counters summed over runs, and the wall time of each
+//! stage of the batch. Counters are deterministic and travel with the data (each `runs/` part
+//! records its own in the footer, so a merged or resumed dataset sums them all); stage times are
+//! the process's own and go to the manifest and the log.
+
+use crate::solver::Counters;
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+/// Footer key of a `runs/` part's summed counters.
+pub const FOOTER_KEY: &str = "stride.counters";
+
+/// Wall time spent in each stage, s, summed over the runs and chunks of one process. With
+/// several threads, the per-run stages (build, solve, metrics, rows) add up the time of all
+/// threads, so they can exceed the wall time.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Stages {
+    /// Reading and checking the study file and the files it names.
+    pub load_s: f64,
+    /// Building each run's structure and pedestrians from the study.
+    pub build_s: f64,
+    /// Time integration.
+    pub solve_s: f64,
+    /// Structure metrics and gait figures.
+    pub metrics_s: f64,
+    /// Output rows of each run.
+    pub rows_s: f64,
+    /// Writing Parquet parts.
+    pub write_s: f64,
+    /// Reading the parts back for the summary and manifest.
+    pub summary_s: f64,
+}
+
+impl Stages {
+    /// Add `other`'s times to these.
+    pub fn add(&mut self, other: &Stages) {
+        for ((_, a), (_, b)) in self.named_mut().into_iter().zip(other.named()) {
+            *a += b;
+        }
+    }
+
+    /// Each stage with its name (the manifest's `stage_seconds`).
+    pub fn named(&self) -> [(&'static str, f64); 7] {
+        [
+            ("load", self.load_s),
+            ("build", self.build_s),
+            ("solve", self.solve_s),
+            ("metrics", self.metrics_s),
+            ("rows", self.rows_s),
+            ("write", self.write_s),
+            ("summary", self.summary_s),
+        ]
+    }
+
+    fn named_mut(&mut self) -> [(&'static str, &mut f64); 7] {
+        [
+            ("load", &mut self.load_s),
+            ("build", &mut self.build_s),
+            ("solve", &mut self.solve_s),
+            ("metrics", &mut self.metrics_s),
+            ("rows", &mut self.rows_s),
+            ("write", &mut self.write_s),
+            ("summary", &mut self.summary_s),
+        ]
+    }
+}
+
+/// A stopwatch that charges the time since its last lap to a stage.
+#[derive(Debug)]
+pub struct Lap(Instant);
+
+impl Lap {
+    /// Start timing now.
+    pub fn start() -> Self {
+        Lap(Instant::now())
+    }
+
+    /// Add the time since the start or the last lap to `stage`, and start the next lap.
+    pub fn lap(&mut self, stage: &mut f64) {
+        let now = Instant::now();
+        *stage += (now - self.0).as_secs_f64();
+        self.0 = now;
+    }
+}
+
+/// Counters as the footer value: `name=count` pairs joined by commas.
+pub fn footer_value(c: &Counters) -> String {
+    c.named()
+        .iter()
+        .map(|(n, v)| format!("{n}={v}"))
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// Add the counts of a footer value to `into`; unknown or malformed pairs are skipped (a part
+/// written by an older stride has none).
+pub fn add_footer_value(value: &str, into: &mut BTreeMap<String, u64>) {
+    for pair in value.split(',') {
+        if let Some((name, count)) = pair.split_once('=')
+            && let Ok(n) = count.parse::<u64>()
+        {
+            *into.entry(name.to_string()).or_default() += n;
+        }
+    }
+}
+
+/// Counters and stage times as the lines `--verbose` prints.
+pub fn render(counters: &BTreeMap<String, u64>, stages: &Stages) -> String {
+    let mut out = String::from("  stage times (s, summed over threads for per-run stages):");
+    for (name, s) in stages.named() {
+        out += &format!(" {name} {s:.3}");
+    }
+    out += "\n  counters:";
+    for (name, n) in counters {
+        out += &format!(" {name} {n}");
+    }
+    out + "\n"
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn footer_value_round_trips_and_sums() {
+        let c = Counters {
+            steps: 10,
+            rk4_steps: 4,
+            ab4_steps: 6,
+            exact_steps: 0,
+            gait_events: 3,
+            root_iterations: 12,
+        };
+        let mut sum = BTreeMap::new();
+        add_footer_value(&footer_value(&c), &mut sum);
+        add_footer_value(&footer_value(&c), &mut sum);
+        add_footer_value("garbage,steps=x", &mut sum);
+        for (name, n) in c.named() {
+            assert_eq!(sum[name], 2 * n, "{name}");
+        }
+        assert_eq!(sum.len(), 6);
+    }
+
+    #[test]
+    fn stages_add_by_name() {
+        let mut a = Stages {
+            load_s: 1.0,
+            solve_s: 2.0,
+            ..Stages::default()
+        };
+        a.add(&Stages {
+            solve_s: 0.5,
+            write_s: 3.0,
+            ..Stages::default()
+        });
+        assert_eq!(
+            (a.load_s, a.solve_s, a.write_s, a.build_s),
+            (1.0, 2.5, 3.0, 0.0)
+        );
+    }
+}
