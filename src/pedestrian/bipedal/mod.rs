@@ -84,11 +84,11 @@ impl BipedalParams {
     /// touch-down geometry with the trailing leg not longer than L_p.
     pub fn validate(&self) -> Result<(), String> {
         let positive = [
-            ("mass_kg", self.mass_kg),
-            ("rest_length_m", self.rest_length_m),
-            ("leg_stiffness_n_per_m", self.leg_stiffness_n_per_m),
-            ("forward_velocity_mps", self.forward_velocity_mps),
-            ("step_length_m", self.step_length_m),
+            ("mass (kg)", self.mass_kg),
+            ("rest_length (m)", self.rest_length_m),
+            ("leg_stiffness (N/m)", self.leg_stiffness_n_per_m),
+            ("forward speed (m/s)", self.forward_velocity_mps),
+            ("step_length (m)", self.step_length_m),
         ];
         for (name, value) in positive {
             if !(value.is_finite() && value > 0.0) {
@@ -99,7 +99,7 @@ impl BipedalParams {
         }
         for (name, value) in [
             ("damping_ratio", self.damping_ratio),
-            ("vertical_velocity_mps", self.vertical_velocity_mps),
+            ("vertical_velocity (m/s)", self.vertical_velocity_mps),
         ] {
             if !value.is_finite() {
                 return Err(format!("bipedal {name} must be finite, got {value}"));
@@ -107,7 +107,7 @@ impl BipedalParams {
         }
         if !(self.attack_angle_deg > 0.0 && self.attack_angle_deg < 90.0) {
             return Err(format!(
-                "bipedal attack_angle_deg must lie in (0, 90) degrees from the horizontal, got {}",
+                "bipedal attack_angle must lie in (0, 90) degrees from the horizontal, got {}",
                 self.attack_angle_deg
             ));
         }
@@ -362,7 +362,7 @@ mod tests {
         assert!(table40_set1().validate().is_ok());
         let mut p = table40_set1();
         p.mass_kg = -1.0;
-        assert!(p.validate().unwrap_err().contains("mass_kg"));
+        assert!(p.validate().unwrap_err().contains("mass (kg)"));
         let mut p = table40_set1();
         p.step_length_m = 2.0;
         assert!(p.validate().unwrap_err().contains("double support"));
