@@ -16,7 +16,7 @@ use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};
 use stride::solver::bipedal::{
     BipedalPedestrian, GaitIntegrator, GaitSettings, InitialConditions, simulate,
 };
-use stride::structure::Surface;
+use stride::structure::{Direction, Surface};
 
 /// The 3.8 s a straightforward Python implementation takes for the same gait (the reference).
 const PYTHON_S: f64 = 3.8;
@@ -39,6 +39,7 @@ fn walker() -> BipedalPedestrian {
     BipedalPedestrian {
         params,
         x0_m: 0.0,
+        direction: Direction::Forward,
         entry_time_s: 0.0,
         initial: InitialConditions::Given,
     }

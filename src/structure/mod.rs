@@ -1,8 +1,10 @@
 //! Structures a pedestrian walks on: modal structures (Eqs. 13–14), rigid ground and
 //! prescribed sinusoidal surface motion (Eqs. 34–35).
 
+mod direction;
 mod shape;
 
+pub use direction::Direction;
 pub use shape::{ModeShape, ShapeExpr, ShapeTable};
 
 use std::f64::consts::PI;

@@ -5,7 +5,7 @@ use stride::metrics::structural::response_metrics;
 use stride::pedestrian::linear::{Body, Harmonic, LinearPedestrian, Pacing, SmdLaw};
 use stride::solver::SolverError;
 use stride::solver::modal::{Integrator, ModalResponse, SolverSettings, solve};
-use stride::structure::{Mode, ModeShape, ResponsePoint, Structure};
+use stride::structure::{Direction, Mode, ModeShape, ResponsePoint, Structure};
 
 const MASS_KG: f64 = 10_000.0;
 const FN_HZ: f64 = 2.0;
@@ -38,6 +38,7 @@ fn walker(dlf: f64, x0_m: f64, speed_mps: f64) -> LinearPedestrian {
         count: 1,
         enter_at_s: 0.0,
         x0_m,
+        direction: Direction::Forward,
         speed_mps,
         pacing: Pacing::Constant { fs_hz: FN_HZ },
         harmonics: Harmonic::with_default_phases(&[dlf]),

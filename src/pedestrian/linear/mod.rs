@@ -13,6 +13,7 @@ pub use pacing::{Pacing, PacingHistory};
 pub use smd::{RangedSet, SmdBody, SmdLaw};
 
 use super::G;
+use crate::structure::Direction;
 use std::f64::consts::FRAC_PI_2;
 
 /// One Fourier term of the walking load, Eq. 3: W · DLF_i · sin(i φ − θ_i).
@@ -108,6 +109,9 @@ pub struct LinearPedestrian {
     pub enter_at_s: f64,
     /// Position along the path at `enter_at_s`, m (0 = the entrance).
     pub x0_m: f64,
+    /// The end it enters at; positions here are along its own path (x = s forward,
+    /// x = L − s backward, where the solver reads mode shapes).
+    pub direction: Direction,
     /// Walking speed v ≥ 0, m/s; 0 holds the group at `x0_m` (used for closed-form checks).
     pub speed_mps: f64,
     /// Step frequency, constant or a history in the group's own time τ = t − enter_at.
@@ -131,7 +135,7 @@ impl LinearPedestrian {
         self.weight_n() * HarmonicSum::new(&self.harmonics).factor(s, c)
     }
 
-    /// x(t) = x0 + v (t − enter_at), m.
+    /// s(t) = x0 + v (t − enter_at) along its own path, m.
     pub fn position_m(&self, t_s: f64) -> f64 {
         self.x0_m + self.speed_mps * (t_s - self.enter_at_s)
     }
@@ -200,6 +204,7 @@ mod tests {
             count: 2,
             enter_at_s: 1.0,
             x0_m: 0.0,
+            direction: Direction::Forward,
             speed_mps: 1.404,
             pacing: Pacing::Constant { fs_hz: 1.56 },
             harmonics,

@@ -10,6 +10,7 @@ use crate::pedestrian::bipedal::{
     BipedalParams, DampingTransition, Dof, FootPlacement, LegForce, LegSpring, LegVector, energy_j,
 };
 use crate::solver::response::{GaitStatus, StepRecord};
+use crate::structure::Direction;
 
 /// A walker without a touch-down for this long is stuck, s.
 const STALL_S: f64 = 3.0;
@@ -95,6 +96,7 @@ pub(super) struct Biped<S> {
     pub(super) entry_step: usize,
     pub(super) entry_time_s: f64,
     pub(super) x0_m: f64,
+    pub(super) direction: Direction,
     pub(super) start: StartState,
     pub(super) active: bool,
     pub(super) done: bool,
@@ -137,6 +139,7 @@ impl<S> Biped<S> {
             entry_step,
             entry_time_s: entry_step as f64 * dt,
             x0_m: ped.x0_m,
+            direction: ped.direction,
             start,
             active: false,
             done: false,

@@ -7,6 +7,7 @@ use super::{BipedalPedestrian, GaitSettings, InitialConditions, StartState};
 use crate::pedestrian::bipedal::BipedalParams;
 use crate::solver::error::SolverError;
 use crate::solver::response::Counters;
+use crate::structure::Direction;
 
 /// Walk `params` on rigid ground from its given initial conditions until two successive
 /// touch-downs agree within `settings.convergence`; return that touch-down state (θ0, ż0, ẋ0,
@@ -33,6 +34,7 @@ pub(super) fn converge(
     let ped = BipedalPedestrian {
         params: *params,
         x0_m: 0.0,
+        direction: Direction::Forward,
         entry_time_s: 0.0,
         initial: InitialConditions::Given,
     };

@@ -41,11 +41,14 @@ impl<S> Biped<S> {
         Some(match self.p.foot_placement {
             FootPlacement::FixedStepLength => {
                 let xn = self.lead.x_m + self.p.step_length_m;
-                lp - norm(xn - s[0], s[1] - g.height_at(frame, xn, modes))
+                lp - norm(
+                    xn - s[0],
+                    s[1] - g.height_at(frame, xn, self.direction, modes),
+                )
             }
             FootPlacement::FixedAttackAngle => {
                 let xn = s[0] + lp * self.rule_cos;
-                lp * self.rule_sin - (s[1] - g.height_at(frame, xn, modes))
+                lp * self.rule_sin - (s[1] - g.height_at(frame, xn, self.direction, modes))
             }
         })
     }
@@ -145,7 +148,7 @@ impl<Gr: Ground> Run<Gr> {
         let s = self.y.peds[wi];
         let modes = &self.y.modes;
         let x_new = w.foot_ahead(&s);
-        let spot = g.spot(x_new);
+        let spot = g.spot(x_new, w.direction);
         let (y_new, _) = g.motion(frame, &spot, modes);
         let (yl, _) = g.motion(frame, &w.lead.spot, modes);
         let (x, z) = (s[0], s[1]);

@@ -4,7 +4,7 @@
 
 use std::f64::consts::PI;
 
-use crate::structure::{ShapeTable, SineMotion, Structure};
+use crate::structure::{Direction, ShapeTable, SineMotion, Structure};
 
 /// A surface kind as the integrator sees it.
 pub(super) trait Ground {
@@ -20,8 +20,9 @@ pub(super) trait Ground {
         0
     }
 
-    /// Cached data of a foot at x, m.
-    fn spot(&self, x_m: f64) -> Self::Spot;
+    /// Cached data of a foot at `s_m` along the path of a walker going `direction`, m (a
+    /// structure maps it to x once here; the other grounds do not depend on x).
+    fn spot(&self, s_m: f64, direction: Direction) -> Self::Spot;
 
     /// Shared surface state at time t, s.
     fn frame(&self, t_s: f64) -> Self::Frame;
@@ -35,8 +36,8 @@ pub(super) trait Ground {
     /// Height and vertical velocity under a foot, (m, m/s); `modes` is the modal state.
     fn motion(&self, frame: Self::Frame, spot: &Self::Spot, modes: &[f64]) -> (f64, f64);
 
-    /// Height at an arbitrary x (next foot point), m.
-    fn height_at(&self, frame: Self::Frame, x_m: f64, modes: &[f64]) -> f64;
+    /// Height at an arbitrary point `s_m` along the walker's path (next foot point), m.
+    fn height_at(&self, frame: Self::Frame, s_m: f64, direction: Direction, modes: &[f64]) -> f64;
 
     /// Phase of the surface motion under a foot at time t, degrees in [0, 360); `None` on
     /// rigid ground.
@@ -75,7 +76,7 @@ impl Ground for Rigid {
     const STILL: bool = true;
 
     #[inline]
-    fn spot(&self, _: f64) {}
+    fn spot(&self, _: f64, _: Direction) {}
 
     #[inline]
     fn frame(&self, _: f64) {}
@@ -86,7 +87,7 @@ impl Ground for Rigid {
     }
 
     #[inline]
-    fn height_at(&self, _: (), _: f64, _: &[f64]) -> f64 {
+    fn height_at(&self, _: (), _: f64, _: Direction, _: &[f64]) -> f64 {
         0.0
     }
 
@@ -139,7 +140,7 @@ impl Ground for Platform {
     type Frame = (f64, f64);
 
     #[inline]
-    fn spot(&self, _: f64) {}
+    fn spot(&self, _: f64, _: Direction) {}
 
     #[inline]
     fn frame(&self, t_s: f64) -> (f64, f64) {
@@ -161,7 +162,7 @@ impl Ground for Platform {
     }
 
     #[inline]
-    fn height_at(&self, (s, _): (f64, f64), _: f64, _: &[f64]) -> f64 {
+    fn height_at(&self, (s, _): (f64, f64), _: f64, _: Direction, _: &[f64]) -> f64 {
         self.amplitude_m * s
     }
 
@@ -213,7 +214,8 @@ impl Ground for Modal {
         self.modes.len()
     }
 
-    fn spot(&self, x_m: f64) -> Box<[f64]> {
+    fn spot(&self, s_m: f64, direction: Direction) -> Box<[f64]> {
+        let x_m = direction.to_structure_m(s_m, self.length_m);
         self.tables.iter().map(|t| t.value(x_m)).collect()
     }
 
@@ -228,7 +230,8 @@ impl Ground for Modal {
         })
     }
 
-    fn height_at(&self, _: (), x_m: f64, modes: &[f64]) -> f64 {
+    fn height_at(&self, _: (), s_m: f64, direction: Direction, modes: &[f64]) -> f64 {
+        let x_m = direction.to_structure_m(s_m, self.length_m);
         self.tables
             .iter()
             .enumerate()

@@ -24,7 +24,7 @@ pub use converge::converge_start;
 use super::error::SolverError;
 use super::response::{Counters, GaitStatus, Response, StepRecord};
 use crate::pedestrian::bipedal::BipedalParams;
-use crate::structure::Surface;
+use crate::structure::{Direction, Surface};
 
 /// Default transient skipped before the steady steps, s (docs/models.md "Gait figures").
 pub const DEFAULT_TRANSIENT_S: f64 = 5.0;
@@ -123,8 +123,11 @@ pub enum InitialConditions {
 pub struct BipedalPedestrian {
     /// Model parameters and initial conditions.
     pub params: BipedalParams,
-    /// CoM position at its first touch-down, m along the path.
+    /// CoM position at its first touch-down, m along its own path (0 = its entrance).
     pub x0_m: f64,
+    /// The end it enters at: positions of the run (CoM, feet, events) are along its own
+    /// path, mapped to the structure's x = s or L − s where mode shapes are read.
+    pub direction: Direction,
     /// Time of the first touch-down, s (rounded up to the time grid).
     pub entry_time_s: f64,
     /// Given or converged initial conditions.

@@ -91,7 +91,7 @@ impl<Gr: Ground> Run<Gr> {
         let walkers: Vec<Biped<Gr::Spot>> = pedestrians
             .iter()
             .zip(starts)
-            .map(|(p, s)| Biped::new(p, *s, settings, record, ground.spot(0.0)))
+            .map(|(p, s)| Biped::new(p, *s, settings, record, ground.spot(0.0, p.direction)))
             .collect();
         let np = walkers.len();
         let end_n = settings.duration_s.map(|d| (d / dt).round() as usize);
@@ -154,7 +154,7 @@ impl<Gr: Ground> Run<Gr> {
             let (sin0, cos0) = st.attack_angle_deg.to_radians().sin_cos();
             let x_lead = w.x0_m + lp * cos0;
             let x_trail = x_lead - st.step_length_m;
-            let (spot_l, spot_t) = (g.spot(x_lead), g.spot(x_trail));
+            let (spot_l, spot_t) = (g.spot(x_lead, w.direction), g.spot(x_trail, w.direction));
             let (y_lead, _) = g.motion(frame, &spot_l, &self.y.modes);
             let (y_trail, _) = g.motion(frame, &spot_t, &self.y.modes);
             let z = y_lead + lp * sin0;

@@ -140,7 +140,7 @@ impl<'a, V: ModeVector, B: Default> ActiveGroup<'a, V, B> {
         let on = t_s >= g.on_s && t_s <= g.off_s;
         let phi = self.phi[slot].values_mut();
         if on {
-            let x_m = g.x0_m + g.speed_mps * (t_s - g.on_s);
+            let x_m = g.x_start_m + g.velocity_mps * (t_s - g.on_s);
             for (v, mode) in phi.iter_mut().zip(modes) {
                 *v = mode.table.value(x_m);
             }

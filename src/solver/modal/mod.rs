@@ -267,8 +267,11 @@ struct Group {
     load: HarmonicSum,
     pacing: Pacing,
     enter_at_s: f64,
-    x0_m: f64,
-    speed_mps: f64,
+    /// Structure coordinate x at entry, m: x0 forward, L − x0 backward.
+    x_start_m: f64,
+    /// dx/dt in structure coordinates, m/s: ±v by direction, so that the step loop maps the
+    /// walker's path to x with no branch.
+    velocity_mps: f64,
     on_s: f64,
     off_s: f64,
     /// None for MF.
@@ -346,8 +349,8 @@ impl LinearSystem {
                 load: HarmonicSum::new(&p.harmonics),
                 pacing: p.pacing.clone(),
                 enter_at_s: p.enter_at_s,
-                x0_m: p.x0_m,
-                speed_mps: p.speed_mps,
+                x_start_m: p.direction.to_structure_m(p.x0_m, length),
+                velocity_mps: p.direction.sign() * p.speed_mps,
                 on_s,
                 off_s,
                 body,

@@ -3,7 +3,7 @@
 use std::collections::HashMap;
 use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};
 use stride::solver::bipedal::{BipedalPedestrian, InitialConditions};
-use stride::structure::{Mode, ModeShape, ResponsePoint, ShapeExpr, Structure, Surface};
+use stride::structure::{Direction, Mode, ModeShape, ResponsePoint, ShapeExpr, Structure, Surface};
 
 /// Path of a published table in the repository (`data/thesis/`, see its README).
 pub fn reference(name: &str) -> String {
@@ -90,6 +90,7 @@ pub fn at_origin(params: BipedalParams, initial: InitialConditions) -> BipedalPe
     BipedalPedestrian {
         params,
         x0_m: 0.0,
+        direction: Direction::Forward,
         entry_time_s: 0.0,
         initial,
     }

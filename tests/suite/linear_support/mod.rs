@@ -2,7 +2,7 @@
 //! `benches/crossing.rs` (docs/models.md "Structures").
 
 use stride::pedestrian::linear::{Body, Harmonic, LinearPedestrian, Pacing, SmdLaw};
-use stride::structure::{Mode, ModeShape, ResponsePoint, ShapeExpr, Structure};
+use stride::structure::{Direction, Mode, ModeShape, ResponsePoint, ShapeExpr, Structure};
 
 /// Aberfeldy, Table 18: 2547 kg, ζ 0.84 %, f_n 1.59 Hz, 63 m main span, Eq. 44, mid-span 31.5 m.
 pub fn aberfeldy() -> Structure {
@@ -71,6 +71,7 @@ pub fn group(
         count,
         enter_at_s: 0.0,
         x0_m: 0.0,
+        direction: Direction::Forward,
         speed_mps,
         pacing: Pacing::Constant { fs_hz },
         harmonics: Harmonic::with_default_phases(&[dlf]),
