@@ -15,7 +15,7 @@ use crate::pedestrian::linear::{
 };
 use crate::solver::bipedal::{BipedalPedestrian, GaitIntegrator, InitialConditions};
 use crate::solver::modal::Integrator;
-use crate::structure::{Mode, ResponsePoint, SineMotion, Structure, Surface};
+use crate::structure::{Direction, Mode, ResponsePoint, SineMotion, Structure, Surface};
 use rand::RngExt;
 use std::path::Path;
 
@@ -219,6 +219,8 @@ pub struct Member {
     pub count: u32,
     /// Phase of this member's gait at entry relative to its group, rad (`random_phase`).
     pub phase0_rad: f64,
+    /// The end it enters at (`direction`, read with its own picks).
+    pub direction: Direction,
 }
 
 /// The members of one arrival of entry `entry` (arrival `arrival` of a stream, 0 for a plain
@@ -239,6 +241,10 @@ fn group_members(
         .group
         .as_ref()
         .map_or(Grouping::Synchronised, |g| g.get(&picks));
+    let direction = p
+        .direction
+        .as_ref()
+        .map_or(Direction::Forward, |d| d.get(&picks));
     let bipedal = matches!(c.model.value, ModelSpec::Bipedal(_));
     if grouping == Grouping::Synchronised && !bipedal {
         return Ok(vec![Member {
@@ -247,6 +253,7 @@ fn group_members(
             enter_at_s,
             count: n,
             phase0_rad: 0.0,
+            direction,
         }]);
     }
     let mut rng = study.group_rng(plan, entry, arrival);
@@ -267,6 +274,7 @@ fn group_members(
                     + step_hz.map_or(0.0, |f| phase0_rad / (std::f64::consts::TAU * f)),
                 count: 1,
                 phase0_rad,
+                direction,
             }
         })
         .collect())
@@ -411,6 +419,7 @@ pub fn linear_pedestrian(
         count: member.count,
         enter_at_s: member.enter_at_s,
         x0_m: 0.0,
+        direction: member.direction,
         speed_mps: g.speed_mps,
         pacing,
         harmonics,
@@ -616,6 +625,7 @@ pub fn bipedal_pedestrians(
         out.push(BipedalPedestrian {
             params,
             x0_m: 0.0,
+            direction: m.direction,
             entry_time_s: m.enter_at_s,
             initial,
         });

@@ -9,6 +9,7 @@ use crate::pedestrian::crowd;
 use crate::pedestrian::linear::{DlfLaw, SmdLaw};
 use crate::solver::bipedal::{GaitIntegrator, InitialConditions};
 use crate::solver::modal::Integrator;
+use crate::structure::Direction;
 use std::fmt;
 
 /// A choice written in a study file by name.
@@ -158,6 +159,15 @@ named_value!(
     Grouping,
     "Group",
     "How the `count` pedestrians of a group walk together"
+);
+
+named_table!(Direction;
+    Direction::Forward => "forward",
+    Direction::Backward => "backward");
+named_value!(
+    Direction,
+    "Direction",
+    "The end a pedestrian enters at: `forward` (x = 0, towards +x) or `backward` (x = L, towards 0)"
 );
 
 named_table!(Law;

@@ -7,6 +7,7 @@ use super::param::{Cell, Param, ParamValue};
 use crate::pedestrian::bipedal::{FootPlacement, laws::Law};
 use crate::pedestrian::linear::DlfLaw;
 use crate::solver::bipedal::InitialConditions;
+use crate::structure::Direction;
 use schemars::JsonSchema;
 use serde::Deserialize;
 use serde_saphyr::Spanned;
@@ -498,6 +499,10 @@ pub struct PedestrianSpec {
     /// Entry time, s (for a stream: arrivals start after it).
     #[serde(default = "zero")]
     pub enter_at: Param<f64>,
+    /// The end they enter at: `forward` (default, at x = 0 towards +x) or `backward` (at
+    /// x = L towards 0). A crowd flowing both ways is two stream entries, one per direction.
+    #[serde(default)]
+    pub direction: Option<Param<Direction>>,
     /// A stream of pedestrians (a crowd) instead of one entry: Poisson arrivals, each
     /// arrival (a group of `count`) with its own draws from the cohort's distributions.
     #[serde(default)]

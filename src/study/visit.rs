@@ -264,7 +264,7 @@ visit_fields!(ScenarioSpec {
     transient: TRANSIENT,
     pedestrians: NONE,
 } fixed { name, structure, record });
-visit_fields!(PedestrianSpec { count: COUNT, group: NONE, enter_at: ENTER_AT, stream: NONE } fixed { cohort });
+visit_fields!(PedestrianSpec { count: COUNT, group: NONE, enter_at: ENTER_AT, direction: NONE, stream: NONE } fixed { cohort });
 visit_fields!(StreamSpec {
     density: DENSITY,
     class: NONE,
