@@ -13,6 +13,7 @@ mod bipedal_ab4;
 mod bipedal_rigid;
 mod bipedal_surface;
 mod cli_errors;
+mod direction;
 mod interop;
 mod linear_crossings;
 mod linear_crowd;
