@@ -76,6 +76,7 @@ scenarios:
         count: { grid: [2] }
         group: { grid: [random_phase] }
         enter_at: { grid: [0] }
+        direction: { grid: [backward] }
         stream:
           density: { grid: [0.5] }
           class: { grid: [setra-i] }
