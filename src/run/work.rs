@@ -34,9 +34,13 @@ pub struct Stages {
 impl Stages {
     /// Add `other`'s times to these.
     pub fn add(&mut self, other: &Stages) {
-        for ((_, a), (_, b)) in self.named_mut().into_iter().zip(other.named()) {
-            *a += b;
-        }
+        self.load_s += other.load_s;
+        self.build_s += other.build_s;
+        self.solve_s += other.solve_s;
+        self.metrics_s += other.metrics_s;
+        self.rows_s += other.rows_s;
+        self.write_s += other.write_s;
+        self.summary_s += other.summary_s;
     }
 
     /// Each stage with its name (the manifest's `stage_seconds`).
@@ -49,18 +53,6 @@ impl Stages {
             ("rows", self.rows_s),
             ("write", self.write_s),
             ("summary", self.summary_s),
-        ]
-    }
-
-    fn named_mut(&mut self) -> [(&'static str, &mut f64); 7] {
-        [
-            ("load", &mut self.load_s),
-            ("build", &mut self.build_s),
-            ("solve", &mut self.solve_s),
-            ("metrics", &mut self.metrics_s),
-            ("rows", &mut self.rows_s),
-            ("write", &mut self.write_s),
-            ("summary", &mut self.summary_s),
         ]
     }
 }
