@@ -45,6 +45,10 @@ struct Exec {
     /// iterations). The same figures are in manifest.json and in the `RUST_LOG=info` log.
     #[arg(short, long)]
     verbose: bool,
+    /// Replace results of another study version (or file) in OUT/<study>/: the new dataset is
+    /// built beside the old one and swapped in when complete. Not with --resume or --shard.
+    #[arg(long)]
+    overwrite: bool,
 }
 
 #[derive(Subcommand, Debug)]
@@ -65,7 +69,8 @@ enum Command {
         /// `stride merge OUT/<study>` once all shards are done.
         #[arg(long, value_parser = Shard::parse)]
         shard: Option<Shard>,
-        /// Keep the complete parts of an interrupted run and solve only the missing runs.
+        /// Keep the verified chunks of an interrupted run of the same study version and solve
+        /// only the rest (damaged, truncated or missing parts are solved again).
         #[arg(long)]
         resume: bool,
     },
@@ -115,6 +120,7 @@ fn options(exec: Exec, shard: Option<Shard>, resume: bool) -> Result<RunOptions,
         series: exec.series,
         shard,
         resume,
+        overwrite: exec.overwrite,
         verbose: exec.verbose,
     })
 }

@@ -10,8 +10,9 @@ use parquet::arrow::ArrowWriter;
 use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
+use sha2::{Digest, Sha256};
 use std::fs;
-use std::io;
+use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 /// What every output file says about where it came from.
@@ -44,20 +45,90 @@ impl Provenance {
 /// Rows per Parquet row group.
 pub const ROW_GROUP_ROWS: usize = 65_536;
 
+/// Size and SHA-256 of a file's bytes: what a chunk record and the manifest list, and what
+/// `--resume` and `stride merge` check a kept file against.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Checksum {
+    /// Length, bytes.
+    pub bytes: u64,
+    /// SHA-256 of the content, lowercase hex.
+    pub sha256: String,
+}
+
+/// A writer that hashes what passes through it, so a file's checksum costs no second read.
+pub struct HashingWriter {
+    file: io::BufWriter<fs::File>,
+    hasher: Sha256,
+    bytes: u64,
+}
+
+impl Write for HashingWriter {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let n = self.file.write(buf)?;
+        self.hasher.update(&buf[..n]);
+        self.bytes += n as u64;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.file.flush()
+    }
+}
+
+/// Write a file durably: `write` fills `path`'s temporary twin, which is flushed to disk
+/// (fsync), renamed to `path`, and the folder fsynced, so after a crash or power loss the file
+/// under its final name is either absent or complete. Returns the checksum of what was written.
+pub fn write_file(
+    path: &Path,
+    write: impl FnOnce(&mut HashingWriter) -> io::Result<()>,
+) -> io::Result<Checksum> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    fs::create_dir_all(dir)?;
+    let tmp = tmp_name(path);
+    let mut w = HashingWriter {
+        file: io::BufWriter::new(fs::File::create(&tmp)?),
+        hasher: Sha256::new(),
+        bytes: 0,
+    };
+    write(&mut w)?;
+    let file = w.file.into_inner().map_err(|e| e.into_error())?;
+    file.sync_all()?;
+    fs::rename(&tmp, path)?;
+    sync_dir(dir)?;
+    Ok(Checksum {
+        bytes: w.bytes,
+        sha256: format!("{:x}", w.hasher.finalize()),
+    })
+}
+
+/// Flush a folder's entries (new names, renames, removals) to disk; a no-op where folders
+/// cannot be opened as files (Windows).
+pub fn sync_dir(dir: &Path) -> io::Result<()> {
+    if cfg!(unix) {
+        fs::File::open(dir)?.sync_all()?;
+    }
+    Ok(())
+}
+
+/// The checksum of a file as it is now on disk (streamed, any size).
+pub fn checksum(path: &Path) -> io::Result<Checksum> {
+    let mut file = fs::File::open(path)?;
+    let mut hasher = Sha256::new();
+    let bytes = io::copy(&mut file, &mut hasher)?;
+    Ok(Checksum {
+        bytes,
+        sha256: format!("{:x}", hasher.finalize()),
+    })
+}
+
 /// Write `table` to `path` as Parquet, with the provenance and `extra` key-value pairs in its
-/// footer: written to `path.tmp` first and renamed when closed, so a file under its final name
-/// is always complete.
+/// footer, durably and atomically ([`write_file`]).
 pub fn write_parquet(
     path: &Path,
     table: &Table,
     prov: &Provenance,
     extra: &[(&str, String)],
-) -> io::Result<()> {
-    if let Some(dir) = path.parent() {
-        fs::create_dir_all(dir)?;
-    }
-    let tmp = tmp_name(path);
-    let file = fs::File::create(&tmp)?;
+) -> io::Result<Checksum> {
     let props = WriterProperties::builder()
         .set_compression(Compression::ZSTD(ZstdLevel::default()))
         .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
@@ -74,16 +145,20 @@ pub fn write_parquet(
         .set_created_by(format!("stride {}", prov.version))
         .build();
     let batch = table.to_batch();
-    let mut w =
-        ArrowWriter::try_new(file, batch.schema(), Some(props)).map_err(io::Error::other)?;
-    w.write(&batch).map_err(io::Error::other)?;
-    w.close().map_err(io::Error::other)?;
-    fs::rename(&tmp, path)
+    write_file(path, |out| {
+        let mut w =
+            ArrowWriter::try_new(out, batch.schema(), Some(props)).map_err(io::Error::other)?;
+        w.write(&batch).map_err(io::Error::other)?;
+        w.close().map_err(io::Error::other)?;
+        Ok(())
+    })
 }
 
+/// The temporary twin of `path`, unique to this process (shards finishing together may both
+/// write the summary), ending in `.tmp`.
 fn tmp_name(path: &Path) -> PathBuf {
     let mut s = path.as_os_str().to_owned();
-    s.push(".tmp");
+    s.push(format!(".{}.tmp", std::process::id()));
     PathBuf::from(s)
 }
 
@@ -114,8 +189,19 @@ pub struct Manifest {
     /// Wall time of each stage in the process that wrote the manifest, s (the per-run stages
     /// summed over threads; zero for stages it did not run, e.g. solving in `stride merge`).
     pub stage_seconds: std::collections::BTreeMap<String, f64>,
-    /// Files written, relative to the study's output folder.
-    pub files: Vec<String>,
+    /// The dataset's files (every part and the summary), relative to the study's output
+    /// folder, with their size and SHA-256.
+    pub files: Vec<ManifestFile>,
+}
+
+/// A file of the dataset as the manifest lists it.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct ManifestFile {
+    /// Path relative to the study's output folder, e.g. `runs/part-000000000000.parquet`.
+    pub path: String,
+    /// Its size and SHA-256.
+    #[serde(flatten)]
+    pub checksum: Checksum,
 }
 
 /// Peak resident set size of this process (VmHWM), MB; None where /proc is not available.
@@ -126,16 +212,10 @@ pub fn peak_rss_mb() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
-/// Write `manifest.json` into `dir` (atomically, like the Parquet parts).
+/// Write `manifest.json` into `dir` (durably and atomically, like the Parquet parts).
 pub fn write_manifest(dir: &Path, manifest: &Manifest) -> io::Result<()> {
-    fs::create_dir_all(dir)?;
-    let path = dir.join("manifest.json");
-    let tmp = tmp_name(&path);
-    fs::write(
-        &tmp,
-        serde_json::to_string_pretty(manifest).map_err(io::Error::other)? + "\n",
-    )?;
-    fs::rename(&tmp, path)
+    let text = serde_json::to_string_pretty(manifest).map_err(io::Error::other)? + "\n";
+    write_file(&dir.join("manifest.json"), |w| w.write_all(text.as_bytes())).map(|_| ())
 }
 
 /// The part file of a chunk starting at run `first`: names sort in run order.
@@ -166,14 +246,20 @@ pub fn part_files(dir: &Path) -> io::Result<Vec<(u64, PathBuf)>> {
     Ok(parts)
 }
 
-/// Remove leftovers of interrupted writes (`*.tmp`) in a dataset folder.
-pub fn remove_temporaries(dir: &Path) -> io::Result<()> {
+/// Remove leftovers of interrupted writes (`part-N….tmp`, N in `runs`) in a dataset folder;
+/// other shards' temporaries are theirs.
+pub fn remove_temporaries(dir: &Path, runs: &std::ops::Range<u64>) -> io::Result<()> {
     let Ok(entries) = fs::read_dir(dir) else {
         return Ok(());
     };
     for entry in entries {
         let path = entry?.path();
-        if path.extension().is_some_and(|e| e == "tmp") {
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        let first = name
+            .strip_prefix("part-")
+            .and_then(|r| r.get(..12))
+            .and_then(|n| n.parse::<u64>().ok());
+        if name.ends_with(".tmp") && first.is_some_and(|f| runs.contains(&f)) {
             fs::remove_file(path)?;
         }
     }

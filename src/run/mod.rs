@@ -4,9 +4,10 @@
 //!
 //! Part files are named by the index of their first run (`part-000000004096.parquet`): a
 //! dataset folder read in name order is in run order whatever the shards were. A chunk is done
-//! when its `runs/` part exists (written last, under a temporary name then renamed).
+//! when its commit record exists and its files match it ([`dataset`]).
 
 pub mod check;
+pub mod dataset;
 pub mod pipeline;
 mod shard;
 pub mod work;
@@ -28,7 +29,7 @@ pub const CHUNK_RUNS: u64 = 4096;
 /// Runs per part file when time series are recorded (each run writes many rows).
 pub const CHUNK_RUNS_SERIES: u64 = 8;
 
-const TABLES: [&str; 3] = ["runs", "pedestrians", "series"];
+use dataset::TABLES;
 
 /// Runs per part: [`CHUNK_RUNS`] (or [`CHUNK_RUNS_SERIES`]), or `STRIDE_CHUNK_RUNS` if set
 /// (smaller parts resume at a finer grain; the tests use it to interrupt small studies).
@@ -66,8 +67,12 @@ pub struct RunOptions {
     pub series: bool,
     /// The slice of the runs this process solves.
     pub shard: Shard,
-    /// Keep the complete parts of an interrupted run and solve only the rest.
+    /// Keep the verified chunks of an interrupted run of the same study version and solve
+    /// only the rest.
     pub resume: bool,
+    /// Replace a folder holding other results: the new dataset is built beside it and swapped
+    /// in when complete.
+    pub overwrite: bool,
     /// Print the stage times and solver counters when done.
     pub verbose: bool,
 }
@@ -94,63 +99,192 @@ pub struct RunReport {
 }
 
 /// Run the runs of `opts.shard` and, if the study is then complete, write the summary and
-/// manifest.
+/// manifest. The folder must hold nothing, or this study version (`--resume` keeps its
+/// verified chunks); `--overwrite`, or rerunning a complete folder unsharded, builds the new
+/// dataset beside the old one and swaps them when it is complete.
 pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> {
-    let start = Instant::now();
     let dir = opts.out.join(&study.spec.study.value);
-    let io = |e: std::io::Error| format!("cannot write outputs in {}: {e}", dir.display());
     let total = study.run_count();
     let range = opts.shard.range(total);
-    let chunk = chunk_runs(opts.series || study.spec.scenarios.iter().any(|s| s.record));
-    for t in TABLES {
-        output::remove_temporaries(&dir.join(t)).map_err(io)?;
+    let sharded = opts.shard.count > 1;
+    if opts.overwrite && (opts.resume || sharded) {
+        return Err(format!(
+            "--overwrite replaces the whole of {} and cannot be combined with {}.\n  = help: {}",
+            dir.display(),
+            if opts.resume { "--resume" } else { "--shard" },
+            if opts.resume {
+                "use one: --resume continues the same study version, --overwrite starts over"
+            } else {
+                "shards write into one folder side by side: remove the folder (or run `stride run --overwrite` once, unsharded) before submitting the shards"
+            }
+        ));
     }
-    let existing: Vec<(u64, PathBuf)> = output::part_files(&dir.join("runs"))
-        .map_err(io)?
-        .into_iter()
-        .filter(|(f, _)| range.contains(f))
-        .collect();
-    let mut done = std::collections::BTreeMap::new();
-    if opts.resume {
-        for (first, path) in &existing {
-            let (kv, rows) = output::footer(path).map_err(io)?;
-            let hash = kv
+    let staging = sibling(&dir, "new");
+    restore_interrupted_swap(&dir)?;
+    let io = |e: std::io::Error| format!("cannot write outputs in {}: {e}", dir.display());
+    std::fs::create_dir_all(&dir).map_err(io)?;
+    // The lock comes first: nothing is read or removed while another writer may be at work.
+    let _lock = dataset::lock_slice(&dir, &range)?;
+    let replace = match dataset::holds(&dir, study)? {
+        dataset::Holds::Nothing => false,
+        _ if opts.overwrite => true,
+        dataset::Holds::Other(v) => return Err(dataset::refuse_other(&dir, study, &v)),
+        dataset::Holds::Unrecorded => {
+            return Err(format!(
+                "{} holds results without a stride version record (written by an older stride, or not by stride), so which study version they are cannot be told.\n  = help: `--overwrite` replaces them, or write elsewhere with `-o`",
+                dir.display()
+            ));
+        }
+        dataset::Holds::Same if opts.resume => false,
+        dataset::Holds::Same => {
+            let committed: u64 = dataset::committed(&dir)?
                 .iter()
-                .find(|(k, _)| k == "stride.study_sha256")
-                .map(|(_, v)| v.as_str());
-            if hash != Some(study.hash.as_str()) {
+                .filter(|c| range.contains(&c.first))
+                .map(|c| c.runs)
+                .sum();
+            if !sharded && committed == total && dir.join("manifest.json").exists() {
+                // A complete dataset of this version: solving it again gives the same rows,
+                // built beside it so it stays whole until the new one is.
+                true
+            } else if dataset::present(&dir, &range)?.is_empty() {
+                false
+            } else {
                 return Err(format!(
-                    "cannot resume: {} was written from a different study file (the study changed since).\n  = help: run again without --resume to start over",
-                    path.display()
+                    "{} holds an unfinished run of this study version ({committed} of {} runs{} committed).\n  = help: `--resume` continues it{}",
+                    dir.display(),
+                    range.end - range.start,
+                    if sharded {
+                        format!(" of shard {}", opts.shard)
+                    } else {
+                        String::new()
+                    },
+                    if sharded {
+                        ""
+                    } else {
+                        "; `--overwrite` starts over"
+                    }
                 ));
             }
-            done.insert(*first, rows);
         }
-    } else {
-        for t in TABLES {
-            for (first, path) in output::part_files(&dir.join(t)).map_err(io)? {
-                if range.contains(&first) {
-                    std::fs::remove_file(path).map_err(io)?;
-                }
-            }
-        }
-        for f in ["summary.parquet", "manifest.json"] {
-            let _ = std::fs::remove_file(dir.join(f));
+    };
+    if !replace {
+        dataset::record_version(&dir, study)?;
+        return solve_into(study, opts, &dir, range);
+    }
+    if staging.exists() {
+        // Left by an interrupted `--overwrite`: the lock on `dir` says nobody else builds it.
+        std::fs::remove_dir_all(&staging).map_err(io)?;
+    }
+    std::fs::create_dir_all(&staging).map_err(io)?;
+    let _staging_lock = dataset::lock_slice(&staging, &range)?;
+    dataset::record_version(&staging, study)?;
+    let mut report = solve_into(study, opts, &staging, range)?;
+    swap(&dir, &staging)?;
+    report.dir = dir;
+    Ok(report)
+}
+
+/// A sibling of a dataset folder used while it is replaced: `.<study>.stride-<what>`.
+fn sibling(dir: &Path, what: &str) -> PathBuf {
+    let name = dir
+        .file_name()
+        .map_or_else(Default::default, |n| n.to_string_lossy().into_owned());
+    dir.with_file_name(format!(".{name}.stride-{what}"))
+}
+
+/// Put the new dataset in place of the old: the old folder is renamed aside, the new one to
+/// its name, then the old one is removed. A crash between the two renames leaves the old one
+/// aside, which the next run puts back ([`restore_interrupted_swap`]).
+fn swap(dir: &Path, staging: &Path) -> Result<(), String> {
+    let old = sibling(dir, "old");
+    let io = |e: std::io::Error| format!("cannot replace {}: {e}", dir.display());
+    if old.exists() {
+        std::fs::remove_dir_all(&old).map_err(io)?;
+    }
+    std::fs::rename(dir, &old).map_err(io)?;
+    std::fs::rename(staging, dir).map_err(io)?;
+    if let Some(parent) = dir.parent() {
+        output::sync_dir(parent).map_err(io)?;
+    }
+    std::fs::remove_dir_all(&old).map_err(io)
+}
+
+/// After a crash between the renames of [`swap`], the dataset folder is missing and the old
+/// one is aside: put it back.
+fn restore_interrupted_swap(dir: &Path) -> Result<(), String> {
+    let old = sibling(dir, "old");
+    if !dir.exists() && old.exists() {
+        tracing::warn!(
+            "{}: restoring it from {} (a replacement was interrupted)",
+            dir.display(),
+            old.display()
+        );
+        std::fs::rename(&old, dir).map_err(|e| format!("cannot restore {}: {e}", dir.display()))?;
+    }
+    Ok(())
+}
+
+/// Solve the chunks of `range` that `dir` does not hold verified (all of them without
+/// `--resume`), commit each, and finalize when the whole study is there.
+fn solve_into(
+    study: &Study,
+    opts: &RunOptions,
+    dir: &Path,
+    range: std::ops::Range<u64>,
+) -> Result<RunReport, String> {
+    let start = Instant::now();
+    let io = |e: std::io::Error| format!("cannot write outputs in {}: {e}", dir.display());
+    let total = study.run_count();
+    let chunk = chunk_runs(opts.series || study.spec.scenarios.iter().any(|s| s.record));
+    let chunk_records = dir.join(dataset::META).join("chunks");
+    for folder in TABLES.map(|t| dir.join(t)).iter().chain([&chunk_records]) {
+        output::remove_temporaries(folder, &range).map_err(io)?;
+    }
+    let grid: Vec<Span> = (range.start..range.end)
+        .step_by(chunk as usize)
+        .map(|a| (a, (a + chunk).min(range.end)))
+        .collect();
+    // Anything in the slice that is not a chunk of this layout (another chunk size) goes.
+    for first in dataset::present(dir, &range)? {
+        if !grid.iter().any(|(a, _)| *a == first) {
+            tracing::warn!(
+                "{}: removing chunk {} (not a chunk of this run's layout)",
+                dir.display(),
+                output::part_name(first)
+            );
+            dataset::remove_chunk(dir, first).map_err(io)?;
         }
     }
+    let present = dataset::present(dir, &range)?;
+    let mut failed = 0;
+    let mut chunks = Vec::new();
+    for &(a, b) in &grid {
+        let kept = if opts.resume {
+            dataset::read_chunk(dir, a).and_then(|r| {
+                if r.runs != b - a {
+                    return Err(format!("it holds {} runs, not {}", r.runs, b - a));
+                }
+                dataset::verify(dir, &r, &study.hash).map(|()| r.failed)
+            })
+        } else {
+            Err(String::new())
+        };
+        match kept {
+            Ok(f) => failed += f,
+            Err(why) => {
+                if opts.resume && present.binary_search(&a).is_ok() {
+                    tracing::warn!("{}: re-solving runs {a}..{b}: {why}", dir.display());
+                }
+                dataset::remove_chunk(dir, a).map_err(io)?;
+                chunks.push((a, b));
+            }
+        }
+    }
+    let todo: u64 = chunks.iter().map(|(a, b)| b - a).sum();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads.unwrap_or(0))
         .build()
         .map_err(|e| e.to_string())?;
-    let (chunks, kept): (Vec<Span>, Vec<Span>) = (range.start..range.end)
-        .step_by(chunk as usize)
-        .map(|a| (a, (a + chunk).min(range.end)))
-        .partition(|(a, b)| done.get(a) != Some(&(b - a)));
-    let kept_parts = kept
-        .iter()
-        .map(|(a, _)| dir.join("runs").join(output::part_name(*a)));
-    let mut failed = count_failed(kept_parts).map_err(io)?;
-    let todo: u64 = chunks.iter().map(|(a, b)| b - a).sum();
     tracing::info!(study = %study.spec.study.value, runs = total, shard = %opts.shard, todo, "running");
     let progress = Progress::new(todo);
     let prov = provenance(study);
@@ -177,38 +311,53 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
         let mut peds = Table::with_schema(&peds_schema);
         let mut series = Table::with_schema(&series_schema);
         let mut part_counters = crate::solver::Counters::default();
+        let mut part_failed = 0;
         for r in results {
-            failed += u64::from(!r.ok);
+            part_failed += u64::from(!r.ok);
             part_counters.add(&r.counters);
             stages.add(&r.stages);
             runs.push(r.run);
             r.pedestrians.into_iter().for_each(|p| peds.push(p));
             r.series.into_iter().for_each(|s| series.push(s));
         }
+        failed += part_failed;
         counters.add(&part_counters);
         let mut lap = work::Lap::start();
         let name = output::part_name(a);
+        let mut files = Vec::new();
+        let mut write = |table: &str, t: &Table, footer: &[(&str, String)]| {
+            let path = format!("{table}/{name}");
+            let checksum = output::write_parquet(&dir.join(&path), t, &prov, footer).map_err(io)?;
+            files.push(output::ManifestFile { path, checksum });
+            Ok::<(), String>(())
+        };
         if !series.is_empty() {
-            output::write_parquet(&dir.join("series").join(&name), &series, &prov, &[])
-                .map_err(io)?;
+            write("series", &series, &[])?;
         }
-        output::write_parquet(&dir.join("pedestrians").join(&name), &peds, &prov, &[])
-            .map_err(io)?;
-        let footer = [(work::FOOTER_KEY, work::footer_value(&part_counters))];
-        output::write_parquet(&dir.join("runs").join(&name), &runs, &prov, &footer).map_err(io)?;
+        write("pedestrians", &peds, &[])?;
+        write(
+            "runs",
+            &runs,
+            &[(work::FOOTER_KEY, work::footer_value(&part_counters))],
+        )?;
+        let record = dataset::ChunkRecord {
+            first: a,
+            runs: b - a,
+            failed: part_failed,
+            study_sha256: study.hash.clone(),
+            files,
+        };
+        dataset::write_chunk(dir, &record).map_err(io)?;
         lap.lap(&mut stages.write_s);
         progress.log_chunk(b - range.start, range.end - range.start);
     }
     progress.finish();
-    let complete = output::part_files(&dir.join("runs"))
-        .map_err(io)?
-        .iter()
-        .map(|(_, p)| output::footer(p).map(|f| f.1))
-        .sum::<std::io::Result<u64>>()
-        .map_err(io)?
-        == total;
+    let committed: u64 = dataset::committed(dir)?.iter().map(|c| c.runs).sum();
+    // Unsharded, the study is complete now (finalize says why if not); a shard finalizes
+    // only once every other shard has committed its chunks.
+    let complete = opts.shard.count == 1 || committed == total;
     if complete {
-        stages = finalize(study, &dir, start, stages)?;
+        stages = finalize(study, dir, start, stages)?;
     }
     let wall_s = start.elapsed().as_secs_f64();
     tracing::info!(
@@ -223,7 +372,7 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
         work::footer_value(&counters)
     );
     Ok(RunReport {
-        dir,
+        dir: dir.to_path_buf(),
         solved: todo,
         failed,
         runs: range.end - range.start,
@@ -250,24 +399,10 @@ impl RunReport {
 /// Runs [first, end) of one part.
 type Span = (u64, u64);
 
-/// Failed runs in the complete `runs/` parts `parts` (kept from before a resume).
-fn count_failed(parts: impl Iterator<Item = PathBuf>) -> std::io::Result<u64> {
-    let mut failed = 0;
-    for path in parts {
-        let t = output::read_parquet(&path)?;
-        if let Some(col) = t.column("status") {
-            failed += col
-                .iter()
-                .filter(|v| !matches!(v, Some(output::Value::Str(s)) if s == "ok"))
-                .count() as u64;
-        }
-    }
-    Ok(failed)
-}
-
-/// Check that `dir` holds every run of `study` exactly once, then write `summary.parquet`
-/// (streamed in run order) and `manifest.json`, with the wall time since `start` and the
-/// process's `stages`; returns them with the summary's own time added.
+/// Check that `dir` holds every run of `study` exactly once, each chunk committed and its
+/// files matching their checksums, then write `summary.parquet` (streamed in run order) and
+/// `manifest.json`, with the wall time since `start` and the process's `stages`; returns them
+/// with the summary's own time added.
 pub fn finalize(
     study: &Study,
     dir: &Path,
@@ -276,6 +411,12 @@ pub fn finalize(
 ) -> Result<work::Stages, String> {
     let mut lap = work::Lap::start();
     let io = |e: std::io::Error| format!("{}: {e}", dir.display());
+    let resume = format!(
+        "  = help: `stride run {} -o {} --resume` re-solves what is missing or damaged",
+        study.path.display(),
+        dir.parent().unwrap_or(Path::new(".")).display()
+    );
+    let records = dataset::committed(dir)?;
     let mut counters = std::collections::BTreeMap::new();
     let total = study.run_count();
     let mut next = 0u64;
@@ -286,33 +427,33 @@ pub fn finalize(
         .collect();
     let mut summary = output::summary::SummaryBuilder::new(metrics);
     let mut failed = 0u64;
-    for (first, path) in output::part_files(&dir.join("runs")).map_err(io)? {
+    let mut files = Vec::new();
+    for record in &records {
+        let first = record.first;
+        if first != next {
+            let (what, span) = if first > next {
+                ("missing", (next, first))
+            } else {
+                ("duplicated (chunks overlap)", (first, next))
+            };
+            return Err(format!(
+                "runs {}..{} are {what} in {} (is a shard still running or did it fail?)\n{resume}",
+                span.0,
+                span.1,
+                dir.display()
+            ));
+        }
+        dataset::verify(dir, record, &study.hash)
+            .map_err(|why| format!("{}/{why}\n{resume}", dir.display()))?;
+        files.extend(record.files.iter().cloned());
+        let table = |t: &str| dir.join(t).join(output::part_name(first));
+        let path = table("runs");
         let (kv, _) = output::footer(&path).map_err(io)?;
         if let Some((_, v)) = kv.iter().find(|(k, _)| k == work::FOOTER_KEY) {
             work::add_footer_value(v, &mut counters);
         }
-        if !kv
-            .iter()
-            .any(|(k, v)| k == "stride.study_sha256" && *v == study.hash)
-        {
-            return Err(format!(
-                "{} was written from a different study file",
-                path.display()
-            ));
-        }
-        if first != next {
-            return Err(format!(
-                "runs {next}..{first} are missing or duplicated in {} (is a shard still running or did it fail?)",
-                dir.display()
-            ));
-        }
         let t = output::read_parquet(&path).map_err(io)?;
-        let peds_path = dir.join("pedestrians").join(output::part_name(first));
-        let peds = if peds_path.exists() {
-            output::read_parquet(&peds_path).map_err(io)?
-        } else {
-            output::Table::default()
-        };
+        let peds = output::read_parquet(&table("pedestrians")).map_err(io)?;
         let (run_ids, ped_ids) = (t.column("run_id"), peds.column("run_id"));
         let ped_metrics = output::summary::PEDESTRIAN_METRICS.map(|m| peds.column(m));
         let mut p = 0;
@@ -336,23 +477,35 @@ pub fn finalize(
     }
     if next != total {
         return Err(format!(
-            "{} holds {next} of {total} runs: run the missing shards (or --resume) first",
+            "runs {next}..{total} are missing in {} ({next} of {total} there): run the missing shards first\n{resume}",
             dir.display()
         ));
     }
-    let prov = provenance(study);
-    output::write_parquet(&dir.join("summary.parquet"), &summary.finish(), &prov, &[])
-        .map_err(io)?;
-    let mut files = vec!["summary.parquet".to_string()];
     for t in TABLES {
         for (_, p) in output::part_files(&dir.join(t)).map_err(io)? {
-            files.push(format!(
+            let rel = format!(
                 "{t}/{}",
                 p.file_name().and_then(|n| n.to_str()).unwrap_or_default()
-            ));
+            );
+            if !files.iter().any(|f| f.path == rel) {
+                return Err(format!(
+                    "{}/{rel} belongs to no committed chunk (a write was interrupted)\n{resume}",
+                    dir.display()
+                ));
+            }
         }
     }
-    files.push("manifest.json".into());
+    let prov = provenance(study);
+    let checksum =
+        output::write_parquet(&dir.join("summary.parquet"), &summary.finish(), &prov, &[])
+            .map_err(io)?;
+    files.insert(
+        0,
+        output::ManifestFile {
+            path: "summary.parquet".into(),
+            checksum,
+        },
+    );
     lap.lap(&mut stages.summary_s);
     let manifest = output::Manifest {
         stride_version: prov.version.clone(),
@@ -553,9 +706,13 @@ pub fn cli_run(path: &Path, opts: &RunOptions) -> Result<u8, String> {
         report.failed,
         report.dir.display(),
         if report.finalized {
-            ""
+            String::new()
         } else {
-            "  (shard done; `stride merge` when all shards are)"
+            format!(
+                "  (shard {} done; `stride merge {}` when all shards are)",
+                opts.shard,
+                report.dir.display()
+            )
         }
     );
     if opts.verbose {
@@ -564,24 +721,25 @@ pub fn cli_run(path: &Path, opts: &RunOptions) -> Result<u8, String> {
     Ok(u8::from(report.failed > 0))
 }
 
-/// `stride merge DIR`: after sharded runs, check the parts and write summary and manifest.
+/// `stride merge DIR`: after sharded runs, verify every chunk and write summary and manifest.
 pub fn cli_merge(dir: &Path, study_file: Option<&Path>) -> Result<u8, String> {
-    let first = output::part_files(&dir.join("runs"))
-        .map_err(|e| format!("{}: {e}", dir.display()))?
-        .into_iter()
-        .next()
-        .ok_or_else(|| format!("{} has no runs/part-*.parquet", dir.display()))?;
-    let (kv, _) = output::footer(&first.1).map_err(|e| e.to_string())?;
-    let file = match study_file {
-        Some(p) => p.to_path_buf(),
-        None => PathBuf::from(
-            kv.iter()
-                .find(|(k, _)| k == "stride.study_file")
-                .map(|(_, v)| v.clone())
-                .ok_or("parts do not name their study file: pass --study")?,
-        ),
-    };
+    let version = dataset::read_version(dir)?.ok_or_else(|| {
+        format!(
+            "{} holds no stride dataset (no {}/study.json): give the folder `stride run` wrote, e.g. results/<study>",
+            dir.display(),
+            dataset::META
+        )
+    })?;
+    let file = study_file.map_or_else(|| PathBuf::from(&version.study_file), Path::to_path_buf);
     let study = load(&file)?;
+    if study.hash != version.study_sha256 {
+        return Err(dataset::refuse_other(dir, &study, &version).replace(
+            "`--overwrite` replaces it",
+            "`stride run --overwrite` replaces it",
+        ));
+    }
+    // Refused at once while a shard still writes.
+    let _lock = dataset::lock_slice(dir, &(0..study.run_count()))?;
     let start = Instant::now();
     let stages = work::Stages {
         load_s: study.load_s,

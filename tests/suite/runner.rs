@@ -10,7 +10,7 @@ use stride::study::param::Pick;
 
 /// A cheap Monte Carlo study: MF and SMD pedestrians with random mass and step frequency on
 /// a short two-mode bridge, a grid over the damping ratio.
-fn study_text(dampings: &str, samples: u32) -> String {
+pub(crate) fn study_text(dampings: &str, samples: u32) -> String {
     format!(
         r#"study: mc
 seed: 7
@@ -43,20 +43,20 @@ monte_carlo: {{ samples: {samples} }}
     )
 }
 
-fn tmp(name: &str) -> PathBuf {
+pub(crate) fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("stride-runner-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
 }
 
-fn write_study(dir: &Path, text: &str) -> PathBuf {
+pub(crate) fn write_study(dir: &Path, text: &str) -> PathBuf {
     let p = dir.join("mc.yaml");
     std::fs::write(&p, text).unwrap();
     p
 }
 
-fn stride(args: &[&str], chunk: u64) -> std::process::Output {
+pub(crate) fn stride(args: &[&str], chunk: u64) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_stride"))
         .args(args)
         .env("STRIDE_CHUNK_RUNS", chunk.to_string())
@@ -66,7 +66,7 @@ fn stride(args: &[&str], chunk: u64) -> std::process::Output {
         .unwrap()
 }
 
-fn run_ok(args: &[&str], chunk: u64) {
+pub(crate) fn run_ok(args: &[&str], chunk: u64) {
     let o = stride(args, chunk);
     assert!(
         o.status.success(),
@@ -75,11 +75,11 @@ fn run_ok(args: &[&str], chunk: u64) {
     );
 }
 
-fn rows(t: &Table) -> Vec<String> {
+pub(crate) fn rows(t: &Table) -> Vec<String> {
     (0..t.len()).map(|r| format!("{:?}", t.row(r))).collect()
 }
 
-fn outputs(out: &Path) -> (Vec<String>, Vec<String>, Vec<String>) {
+pub(crate) fn outputs(out: &Path) -> (Vec<String>, Vec<String>, Vec<String>) {
     let dir = out.join("mc");
     (
         rows(&read_dataset(&dir.join("runs")).unwrap()),
@@ -293,5 +293,140 @@ fn resume_refuses_a_changed_study() {
     write_study(&dir, &study_text("0.005, 0.02", 4));
     let o = stride(&["run", s, "-o", out.to_str().unwrap(), "--resume"], 4);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("different study file"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("A folder holds one study version"), "{err}");
+}
+
+/// Copy a folder tree (a dataset with its `.stride/` records).
+pub(crate) fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            copy_dir(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), target).unwrap();
+        }
+    }
+}
+
+/// The part files of every table of a dataset, relative to its folder, in name order.
+pub(crate) fn part_paths(dataset: &Path) -> Vec<String> {
+    let mut parts = Vec::new();
+    for t in ["runs", "pedestrians", "series"] {
+        let Ok(entries) = std::fs::read_dir(dataset.join(t)) else {
+            continue;
+        };
+        for e in entries {
+            let name = e.unwrap().file_name().into_string().unwrap();
+            if name.ends_with(".parquet") {
+                parts.push(format!("{t}/{name}"));
+            }
+        }
+    }
+    parts.sort();
+    parts
+}
+
+/// Every row of `runs/`, `pedestrians/`, `series/` and `summary.parquet`.
+fn all_outputs(out: &Path) -> [Vec<String>; 4] {
+    let (runs, peds, summary) = outputs(out);
+    [
+        runs,
+        peds,
+        rows(&read_dataset(&out.join("mc").join("series")).unwrap()),
+        summary,
+    ]
+}
+
+/// Random (seeded) byte flips, truncations and deletions of kept parts of all three tables:
+/// `stride merge` refuses the damaged folder naming a damaged file, and `--resume` gives
+/// exactly the rows of an undamaged run (every value of every table and the summary).
+#[test]
+fn resume_after_random_damage_to_kept_parts() {
+    let trials: u64 = if std::env::var("CI").is_ok() { 6 } else { 12 };
+    let dir = tmp("damage");
+    let study = write_study(&dir, &study_text("0.005, 0.01", 3));
+    let s = study.to_str().unwrap();
+    let reference = dir.join("reference");
+    let series = ["--series", "--threads", "2"];
+    run_ok(
+        &[&["run", s, "-o", reference.to_str().unwrap()][..], &series].concat(),
+        3,
+    );
+    let expected = all_outputs(&reference);
+    assert_eq!(expected[0].len(), 12);
+    assert!(!expected[2].is_empty(), "series rows");
+    let parts = part_paths(&reference.join("mc"));
+    assert_eq!(parts.len(), 12, "4 chunks × 3 tables: {parts:?}");
+    let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+    let mut next = |n: u64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed % n
+    };
+    for trial in 0..trials {
+        let out = dir.join(format!("t{trial}"));
+        let data = out.join("mc");
+        copy_dir(&reference.join("mc"), &data);
+        let mut damaged = Vec::new();
+        for _ in 0..=next(2) {
+            let part = &parts[next(parts.len() as u64) as usize];
+            let path = data.join(part);
+            let Ok(mut bytes) = std::fs::read(&path) else {
+                continue;
+            };
+            let how = match next(3) {
+                0 => {
+                    for _ in 0..=next(4) {
+                        let at = next(bytes.len() as u64) as usize;
+                        bytes[at] ^= 1 << next(8);
+                    }
+                    std::fs::write(&path, bytes).unwrap();
+                    "flipped"
+                }
+                1 => {
+                    bytes.truncate(next(bytes.len() as u64) as usize);
+                    std::fs::write(&path, bytes).unwrap();
+                    "truncated"
+                }
+                _ => {
+                    std::fs::remove_file(&path).unwrap();
+                    "deleted"
+                }
+            };
+            damaged.push(format!("{how} {part}"));
+        }
+        let o = stride(&["merge", data.to_str().unwrap()], 3);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "trial {trial} {damaged:?}: merge: {err}"
+        );
+        assert!(
+            damaged
+                .iter()
+                .any(|d| err.contains(d.split(' ').nth(1).unwrap()))
+                && err.contains("--resume"),
+            "trial {trial} {damaged:?}: merge names a damaged file and --resume: {err}"
+        );
+        let o = stride(
+            &[
+                &["run", s, "-o", out.to_str().unwrap(), "--resume"][..],
+                &series,
+            ]
+            .concat(),
+            3,
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "trial {trial} {damaged:?}: {err}");
+        assert!(
+            err.contains("re-solving"),
+            "trial {trial} {damaged:?}: a warning names the damaged part: {err}"
+        );
+        assert_eq!(all_outputs(&out), expected, "trial {trial}: {damaged:?}");
+    }
 }

@@ -18,6 +18,7 @@ fn channels(text: &str, name: &str) -> BTreeSet<String> {
         series: true,
         shard: Shard::default(),
         resume: false,
+        overwrite: false,
         verbose: false,
     };
     let report = run_study(&study, &opts).unwrap();

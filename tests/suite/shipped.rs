@@ -26,6 +26,7 @@ fn check_as(name: &str, edit: impl FnOnce(String) -> String) -> Vec<CheckRow> {
         series: false,
         shard: Shard::default(),
         resume: false,
+        overwrite: false,
         verbose: false,
     };
     let report = run_study(&study, &opts).unwrap();
