@@ -150,7 +150,7 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
                 false
             } else {
                 return Err(format!(
-                    "{} holds an unfinished run of this study version ({committed} of {} runs{} committed).\n  = help: `--resume` continues it{}",
+                    "{} already holds {committed} of {} runs{} of this study version.\n  = help: `--resume` continues it (keeping the verified chunks){}",
                     dir.display(),
                     range.end - range.start,
                     if sharded {
@@ -261,8 +261,12 @@ fn solve_into(
     for &(a, b) in &grid {
         let kept = if opts.resume {
             dataset::read_chunk(dir, a).and_then(|r| {
-                if r.runs != b - a {
-                    return Err(format!("it holds {} runs, not {}", r.runs, b - a));
+                if (r.first, r.runs) != (a, b - a) {
+                    return Err(format!(
+                        "its commit record says runs {}..{}",
+                        r.first,
+                        r.first + r.runs
+                    ));
                 }
                 dataset::verify(dir, &r, &study.hash).map(|()| r.failed)
             })
@@ -352,12 +356,13 @@ fn solve_into(
         progress.log_chunk(b - range.start, range.end - range.start);
     }
     progress.finish();
-    let committed: u64 = dataset::committed(dir)?.iter().map(|c| c.runs).sum();
+    // A damaged record of another shard leaves the study incomplete here; `merge` names it.
+    let committed: u64 = dataset::committed(dir).map_or(0, |c| c.iter().map(|c| c.runs).sum());
     // Unsharded, the study is complete now (finalize says why if not); a shard finalizes
     // only once every other shard has committed its chunks.
     let complete = opts.shard.count == 1 || committed == total;
     if complete {
-        stages = finalize(study, dir, start, stages)?;
+        stages = finalize(study, dir, &range, start, stages)?;
     }
     let wall_s = start.elapsed().as_secs_f64();
     tracing::info!(
@@ -400,12 +405,14 @@ impl RunReport {
 type Span = (u64, u64);
 
 /// Check that `dir` holds every run of `study` exactly once, each chunk committed and its
-/// files matching their checksums, then write `summary.parquet` (streamed in run order) and
+/// files matching their checksums (but those of chunks starting in `checked`, which this
+/// process wrote or verified just before), then write `summary.parquet` (streamed in run order) and
 /// `manifest.json`, with the wall time since `start` and the process's `stages`; returns them
 /// with the summary's own time added.
 pub fn finalize(
     study: &Study,
     dir: &Path,
+    checked: &std::ops::Range<u64>,
     start: Instant,
     mut stages: work::Stages,
 ) -> Result<work::Stages, String> {
@@ -443,8 +450,10 @@ pub fn finalize(
                 dir.display()
             ));
         }
-        dataset::verify(dir, record, &study.hash)
-            .map_err(|why| format!("{}/{why}\n{resume}", dir.display()))?;
+        if !checked.contains(&first) {
+            dataset::verify(dir, record, &study.hash)
+                .map_err(|why| format!("{}/{why}\n{resume}", dir.display()))?;
+        }
         files.extend(record.files.iter().cloned());
         let table = |t: &str| dir.join(t).join(output::part_name(first));
         let path = table("runs");
@@ -745,7 +754,7 @@ pub fn cli_merge(dir: &Path, study_file: Option<&Path>) -> Result<u8, String> {
         load_s: study.load_s,
         ..work::Stages::default()
     };
-    finalize(&study, dir, start, stages)?;
+    finalize(&study, dir, &(0..0), start, stages)?;
     println!(
         "{}: merged {} run(s) → {}",
         study.spec.study.value,

@@ -85,7 +85,9 @@ fn an_unfinished_folder_asks_for_resume_or_overwrite() {
     let msg = text(&o);
     assert_eq!(o.status.code(), Some(2), "{msg}");
     assert!(
-        msg.contains("unfinished") && msg.contains("--resume") && msg.contains("--overwrite"),
+        msg.contains("already holds 8 of 16 runs")
+            && msg.contains("--resume")
+            && msg.contains("--overwrite"),
         "{msg}"
     );
     for extra in [&["--shard", "1/2"][..], &["--resume"]] {
