@@ -248,11 +248,8 @@ fn merge_ranges_read_low_to_high() {
 }
 
 /// A study slow enough (a few seconds on one thread) to be caught while running.
-fn slow_study(dir: &Path) -> std::path::PathBuf {
-    write_study(
-        dir,
-        &study_text("0.005, 0.01", 100).replace("dt: 0.002", "dt: 0.0005"),
-    )
+fn slow_text() -> String {
+    study_text("0.005, 0.01", 100).replace("dt: 0.002", "dt: 0.0005")
 }
 
 fn spawn(args: &[&str]) -> std::process::Child {
@@ -285,7 +282,7 @@ fn wait_for_first_chunk(data: &Path, child: &mut std::process::Child) {
 #[test]
 fn a_second_writer_is_refused() {
     let dir = tmp("lock");
-    let s = slow_study(&dir);
+    let s = write_study(&dir, &slow_text());
     let out = dir.join("out");
     let mut first = spawn(&["run", path(&s), "-o", path(&out), "--threads", "1"]);
     wait_for_first_chunk(&out.join("mc"), &mut first);
@@ -403,4 +400,43 @@ fn files_are_synced_before_and_after_their_rename() {
             "{tmp}: its folder synced after the rename"
         );
     }
+}
+
+/// Item 2: `--overwrite` is atomic: killed while it builds the new dataset, the old one is
+/// untouched; a crash between the two renames of the swap is undone by the next run; a second
+/// `--overwrite` completes and leaves nothing beside the folder.
+#[test]
+fn an_interrupted_overwrite_keeps_the_old_dataset() {
+    let dir = tmp("swap");
+    let old = write_study(&dir, &study_text("0.005, 0.01", 4));
+    let out = dir.join("out");
+    run_ok(&["run", path(&old), "-o", path(&out)], 16);
+    let before = outputs(&out);
+    let new = dir.join("slow.yaml");
+    std::fs::write(&new, slow_text()).unwrap();
+    let mut child = spawn(&[
+        "run",
+        path(&new),
+        "-o",
+        path(&out),
+        "--overwrite",
+        "--threads",
+        "1",
+    ]);
+    wait_for_first_chunk(&out.join(".mc.stride-new"), &mut child);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(outputs(&out), before, "the old dataset is whole");
+    // A crash between the renames: the folder is aside; the next run puts it back.
+    std::fs::rename(out.join("mc"), out.join(".mc.stride-old")).unwrap();
+    let o = stride(&["run", path(&old), "-o", path(&out), "--resume"], 16);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(outputs(&out), before, "restored, nothing re-solved");
+    run_ok(&["run", path(&new), "-o", path(&out), "--overwrite"], 16);
+    assert_eq!(read_dataset(&out.join("mc/runs")).unwrap().len(), 400);
+    let names: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names, ["mc"]);
 }
