@@ -136,9 +136,7 @@ pub fn record_version(dir: &Path, study: &Study) -> Result<(), String> {
 
 /// The refusal for a folder that holds another version.
 pub fn refuse_other(dir: &Path, study: &Study, v: &Version) -> String {
-    let done: u64 = committed(dir)
-        .map(|c| c.iter().map(|r| r.runs).sum())
-        .unwrap_or(0);
+    let done: u64 = readable(dir).iter().map(|r| r.runs).sum();
     format!(
         "{} holds {}, {done} of {} runs done; {} is sha256 {}. A folder holds one study version.\n  = help: `--overwrite` replaces it (the old results stay until the new ones are complete), or write elsewhere with `-o`",
         dir.display(),
@@ -222,6 +220,25 @@ pub fn committed(dir: &Path) -> Result<Vec<ChunkRecord>, String> {
         .into_iter()
         .map(|f| read_chunk(dir, f))
         .collect()
+}
+
+/// The committed chunks of `dir` whose records can be read, in run order (a damaged record's
+/// chunk counts as not done).
+pub fn readable(dir: &Path) -> Vec<ChunkRecord> {
+    chunk_firsts(dir)
+        .unwrap_or_default()
+        .into_iter()
+        .filter_map(|f| read_chunk(dir, f).ok())
+        .collect()
+}
+
+/// A committed chunk that crosses an end of the slice `runs`: the folder was written with
+/// another shard layout, and writing this slice would duplicate its runs.
+pub fn crossing(dir: &Path, runs: &Range<u64>) -> Option<ChunkRecord> {
+    readable(dir).into_iter().find(|c| {
+        let end = c.first + c.runs;
+        c.first < runs.end && runs.start < end && (c.first < runs.start || end > runs.end)
+    })
 }
 
 /// First runs of everything a slice of `dir` holds: commit records and part files.

@@ -125,7 +125,20 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
     std::fs::create_dir_all(&dir).map_err(io)?;
     // The lock comes first: nothing is read or removed while another writer may be at work.
     let _lock = dataset::lock_slice(&dir, &range)?;
-    let replace = match dataset::holds(&dir, study)? {
+    let holds = dataset::holds(&dir, study)?;
+    if let (dataset::Holds::Same, false, Some(c)) =
+        (&holds, opts.overwrite, dataset::crossing(&dir, &range))
+    {
+        return Err(format!(
+            "{} was written with another shard layout: its chunk of runs {}..{} crosses this run's slice {}..{}.\n  = help: use the `--shard I/N` of the run that wrote it (with `--resume`), or replace the folder with `--overwrite` (unsharded)",
+            dir.display(),
+            c.first,
+            c.first + c.runs,
+            range.start,
+            range.end
+        ));
+    }
+    let replace = match holds {
         dataset::Holds::Nothing => false,
         _ if opts.overwrite => true,
         dataset::Holds::Other(v) => return Err(dataset::refuse_other(&dir, study, &v)),
@@ -137,7 +150,7 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
         }
         dataset::Holds::Same if opts.resume => false,
         dataset::Holds::Same => {
-            let committed: u64 = dataset::committed(&dir)?
+            let committed: u64 = dataset::readable(&dir)
                 .iter()
                 .filter(|c| range.contains(&c.first))
                 .map(|c| c.runs)
@@ -285,6 +298,15 @@ fn solve_into(
         }
     }
     let todo: u64 = chunks.iter().map(|(a, b)| b - a).sum();
+    if todo > 0 {
+        // The summary and manifest describe the chunks as they were: stale from now on.
+        for f in ["manifest.json", "summary.parquet"] {
+            match std::fs::remove_file(dir.join(f)) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(e)),
+                _ => {}
+            }
+        }
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads.unwrap_or(0))
         .build()
@@ -357,7 +379,7 @@ fn solve_into(
     }
     progress.finish();
     // A damaged record of another shard leaves the study incomplete here; `merge` names it.
-    let committed: u64 = dataset::committed(dir).map_or(0, |c| c.iter().map(|c| c.runs).sum());
+    let committed: u64 = dataset::readable(dir).iter().map(|c| c.runs).sum();
     // Unsharded, the study is complete now (finalize says why if not); a shard finalizes
     // only once every other shard has committed its chunks.
     let complete = opts.shard.count == 1 || committed == total;

@@ -215,18 +215,20 @@ fn merge_refuses_damaged_parts() {
     }
 }
 
-/// Item 13 (part): `merge` prints a missing or duplicated range low to high.
+/// Item 13 (part): `merge` prints a missing or duplicated range low to high; a shard of
+/// another layout is refused before it can duplicate runs.
 #[test]
 fn merge_ranges_read_low_to_high() {
     let dir = tmp("merge-range");
     let s = write_study(&dir, &study_text("0.005, 0.01", 12));
     let out = dir.join("out");
     run_ok(&["run", path(&s), "-o", path(&out), "--shard", "0/2"], 5);
-    let o = stride(&["merge", path(&out.join("mc"))], 5);
+    let data = out.join("mc");
+    let o = stride(&["merge", path(&data)], 5);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).contains("runs 24..48 are missing"), "{}", text(&o));
-    // Shards of another count overlap the first: runs 16..20 twice.
-    run_ok(
+    // Shard 1/3 (runs 16..32) would cross the chunk of runs 15..20.
+    let o = stride(
         &[
             "run",
             path(&s),
@@ -238,7 +240,23 @@ fn merge_ranges_read_low_to_high() {
         ],
         5,
     );
-    let o = stride(&["merge", path(&out.join("mc"))], 5);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("crosses this run's slice 16..32"),
+        "{}",
+        text(&o)
+    );
+    // Overlapping chunks put in by hand (runs 16..24 of a run with chunks of 8): 16..20 twice.
+    let other = dir.join("other");
+    run_ok(&["run", path(&s), "-o", path(&other), "--shard", "0/2"], 8);
+    for f in [
+        ".stride/chunks/part-000000000016.json",
+        "runs/part-000000000016.parquet",
+        "pedestrians/part-000000000016.parquet",
+    ] {
+        std::fs::copy(other.join("mc").join(f), data.join(f)).unwrap();
+    }
+    let o = stride(&["merge", path(&data)], 5);
     assert_eq!(o.status.code(), Some(2));
     assert!(
         text(&o).contains("runs 16..20 are duplicated"),
