@@ -445,7 +445,7 @@ pub fn finalize(
         study.path.display(),
         dir.parent().unwrap_or(Path::new(".")).display()
     );
-    let records = dataset::committed(dir)?;
+    let records = dataset::committed(dir).map_err(|e| format!("{e}\n{resume}"))?;
     let mut counters = std::collections::BTreeMap::new();
     let total = study.run_count();
     let mut next = 0u64;

@@ -340,7 +340,8 @@ fn all_outputs(out: &Path) -> [Vec<String>; 4] {
     ]
 }
 
-/// Random (seeded) byte flips, truncations and deletions of kept parts of all three tables:
+/// Random (seeded) byte flips, truncations and deletions of kept parts of all three tables,
+/// and truncations and deletions of their commit records:
 /// `stride merge` refuses the damaged folder naming a damaged file, and `--resume` gives
 /// exactly the rows of an undamaged run (every value of every table and the summary).
 #[test]
@@ -358,8 +359,9 @@ fn resume_after_random_damage_to_kept_parts() {
     let expected = all_outputs(&reference);
     assert_eq!(expected[0].len(), 12);
     assert!(!expected[2].is_empty(), "series rows");
-    let parts = part_paths(&reference.join("mc"));
+    let mut parts = part_paths(&reference.join("mc"));
     assert_eq!(parts.len(), 12, "4 chunks × 3 tables: {parts:?}");
+    parts.extend((0..4).map(|c| format!(".stride/chunks/part-{:012}.json", 3 * c)));
     let mut seed = 0x2545_f491_4f6c_dd1d_u64;
     let mut next = |n: u64| {
         seed ^= seed << 13;
@@ -378,8 +380,9 @@ fn resume_after_random_damage_to_kept_parts() {
             let Ok(mut bytes) = std::fs::read(&path) else {
                 continue;
             };
+            let record = part.starts_with(".stride");
             let how = match next(3) {
-                0 => {
+                0 if !record => {
                     for _ in 0..=next(4) {
                         let at = next(bytes.len() as u64) as usize;
                         bytes[at] ^= 1 << next(8);
@@ -388,7 +391,8 @@ fn resume_after_random_damage_to_kept_parts() {
                     "flipped"
                 }
                 1 => {
-                    bytes.truncate(next(bytes.len() as u64) as usize);
+                    // A record is cut before its closing brace (not just its newline).
+                    bytes.truncate(next(bytes.len() as u64 - 2) as usize);
                     std::fs::write(&path, bytes).unwrap();
                     "truncated"
                 }
@@ -407,10 +411,14 @@ fn resume_after_random_damage_to_kept_parts() {
             "trial {trial} {damaged:?}: merge: {err}"
         );
         assert!(
-            damaged
-                .iter()
-                .any(|d| err.contains(d.split(' ').nth(1).unwrap()))
-                && err.contains("--resume"),
+            damaged.iter().any(|d| {
+                let (how, part) = d.split_once(' ').unwrap();
+                // A deleted record leaves its runs missing.
+                err.contains(part)
+                    || how == "deleted"
+                        && part.starts_with(".stride")
+                        && err.contains("are missing")
+            }) && err.contains("--resume"),
             "trial {trial} {damaged:?}: merge names a damaged file and --resume: {err}"
         );
         let o = stride(
