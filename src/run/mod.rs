@@ -384,7 +384,12 @@ fn solve_into(
     // only once every other shard has committed its chunks.
     let complete = opts.shard.count == 1 || committed == total;
     if complete {
-        stages = finalize(study, dir, &range, start, stages)?;
+        let (s, all_failed) = finalize(study, dir, &range, start, stages)?;
+        stages = s;
+        if opts.shard.count == 1 {
+            // Counted from the rows, not from the kept chunks' records.
+            failed = all_failed;
+        }
     }
     let wall_s = start.elapsed().as_secs_f64();
     tracing::info!(
@@ -428,16 +433,16 @@ type Span = (u64, u64);
 
 /// Check that `dir` holds every run of `study` exactly once, each chunk committed and its
 /// files matching their checksums (but those of chunks starting in `checked`, which this
-/// process wrote or verified just before), then write `summary.parquet` (streamed in run order) and
-/// `manifest.json`, with the wall time since `start` and the process's `stages`; returns them
-/// with the summary's own time added.
+/// process wrote or verified just before), then write `summary.parquet` (streamed in run
+/// order) and `manifest.json`, with the wall time since `start` and the process's `stages`;
+/// returns them with the summary's own time added, and the failed runs counted from the rows.
 pub fn finalize(
     study: &Study,
     dir: &Path,
     checked: &std::ops::Range<u64>,
     start: Instant,
     mut stages: work::Stages,
-) -> Result<work::Stages, String> {
+) -> Result<(work::Stages, u64), String> {
     let mut lap = work::Lap::start();
     let io = |e: std::io::Error| format!("{}: {e}", dir.display());
     let resume = format!(
@@ -557,7 +562,7 @@ pub fn finalize(
         files,
     };
     output::write_manifest(dir, &manifest).map_err(io)?;
-    Ok(stages)
+    Ok((stages, failed))
 }
 
 /// The summary group of run `index`: scenario, case and grid coordinates (samples pooled).
