@@ -6,6 +6,9 @@
 #SBATCH --time=00:30:00
 #SBATCH --output=logs/stride-merge-%j.out
 set -euo pipefail
+STUDY=${STUDY:-studies/crowd-stream-montecarlo.yaml}
 OUT=${OUT:-results}
-STUDY_NAME=${STUDY_NAME:-crowd-stream-montecarlo}
+# The dataset folder is named by the study's `study:` key; the shipped studies' file names
+# repeat it. Set STUDY_NAME if yours differs.
+STUDY_NAME=${STUDY_NAME:-$(basename "$STUDY" .yaml)}
 stride merge "$OUT/$STUDY_NAME"

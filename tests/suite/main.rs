@@ -24,6 +24,7 @@ mod runner;
 mod schema;
 mod series;
 mod shipped;
+mod slurm;
 mod standalone;
 mod study_keys;
 mod variation;
