@@ -13,7 +13,7 @@ conf=/etc/slurm/slurm.conf
 
 stop() {
   # Only the daemons this script started, by the pid files it asked them to write.
-  for pid_file in "$dir/slurmd.pid" "$dir/slurmctld.pid" /run/munge/munged.pid; do
+  for pid_file in "$dir/slurmd.pid" "$dir/slurmctld.pid" "$dir/munge/munged.pid"; do
     if [ -s "$pid_file" ]; then
       pid=$(cat "$pid_file")
       if kill "$pid" 2>/dev/null; then
@@ -40,8 +40,14 @@ if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null \
   apt-get install -y -qq --no-install-recommends slurm-wlm munge >/dev/null
 fi
 
+marker="# Written by examples/slurm/local-cluster.sh"
+if [ -e "$conf" ] && [ "$(head -c ${#marker} "$conf")" != "$marker" ]; then
+  echo "local-cluster.sh: $conf is not ours (a real cluster's?); not touching it" >&2
+  exit 1
+fi
+
 stop
-mkdir -p "$dir/state" "$dir/spool" "$dir/log" /etc/slurm
+mkdir -p "$dir/state" "$dir/spool" "$dir/log" "$dir/munge" /etc/slurm
 
 # munge: a key of its own, its socket directory, run as the munge user the package created.
 if [ ! -s /etc/munge/munge.key ]; then
@@ -49,16 +55,17 @@ if [ ! -s /etc/munge/munge.key ]; then
   dd if=/dev/urandom of=/etc/munge/munge.key bs=1024 count=1 status=none
 fi
 mkdir -p /run/munge /var/lib/munge /var/log/munge
-chown munge:munge /etc/munge /etc/munge/munge.key /run/munge /var/lib/munge /var/log/munge
+chown munge:munge /etc/munge /etc/munge/munge.key /run/munge /var/lib/munge /var/log/munge \
+  "$dir/munge"
 chmod 0700 /etc/munge /var/lib/munge /var/log/munge
 chmod 0755 /run/munge
 chmod 0400 /etc/munge/munge.key
-runuser -u munge -- munged
+runuser -u munge -- munged --pid-file="$dir/munge/munged.pid"
 
 host=$(hostname -s)
 cpus=$(nproc)
 cat >"$conf" <<EOF
-# Written by examples/slurm/local-cluster.sh: one node, no accounting, no cgroups; the
+$marker: one node, no accounting, no cgroups; the
 # loopback address, so the host name need not resolve.
 ClusterName=stride-local
 SlurmctldHost=$host(127.0.0.1)
