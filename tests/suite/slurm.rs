@@ -296,7 +296,13 @@ fn the_slurm_example_gives_the_rows_of_an_unsharded_run_also_after_a_kill_and_re
         eprintln!("slurm: skipped (set STRIDE_TEST_SLURM=1 with a running Slurm)");
         return;
     }
-    sh("sinfo", &[], &[]);
+    let states = sh("sinfo", &["-h", "-o", "%T"], &[]);
+    assert!(
+        states
+            .split_whitespace()
+            .any(|s| ["idle", "mixed", "allocated"].contains(&s)),
+        "no Slurm node can take jobs (sinfo: {states:?}); start one with examples/slurm/local-cluster.sh"
+    );
     let dir = std::env::temp_dir().join(format!("stride-slurm-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
