@@ -293,6 +293,7 @@ fn solve(
     let integrator = study.spec.solver.integrator.get(picks);
     let duration_s = scenario.duration.as_ref().map(|d| d.get(picks));
     let tail_s = scenario.tail.as_ref().map_or(0.0, |t| t.get(picks));
+    build::check_steps(scenario, (duration_s, tail_s, dt_s))?;
     let first = &study.spec.cohorts[&scenario.pedestrians[0].cohort.value];
     let mut metrics = Row::new();
     let counters;
@@ -318,8 +319,8 @@ fn solve(
             ..GaitSettings::default()
         };
         lap.lap(&mut stages.build_s);
-        let response =
-            bipedal::simulate(&surface, &pedestrians, &settings).map_err(|e| e.to_string())?;
+        let response = bipedal::simulate(&surface, &pedestrians, &settings)
+            .map_err(|e| build::solver_error(scenario, &members, e))?;
         lap.lap(&mut stages.solve_s);
         counters = response.counters;
         let rows = bipedal_rows(&pedestrians, &response);
@@ -350,8 +351,8 @@ fn solve(
             record_series: record,
         };
         lap.lap(&mut stages.build_s);
-        let response =
-            modal::solve(structure, &pedestrians, &settings).map_err(|e| e.to_string())?;
+        let response = modal::solve(structure, &pedestrians, &settings)
+            .map_err(|e| build::solver_error(scenario, &members, e))?;
         lap.lap(&mut stages.solve_s);
         counters = response.counters;
         let rows = linear_rows(&pedestrians, &response.pedestrians);

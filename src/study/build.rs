@@ -4,20 +4,20 @@
 use super::names::{Grouping, Named, Scheme};
 use super::param::{Param, Pick};
 use super::spec::{
-    CohortSpec, DlfSpec, EnergyValue, ModelSpec, PacingSpec, ScenarioSpec, SmdSpec, SurfaceSpec,
+    CohortSpec, DlfSpec, EnergyValue, ModelSpec, ScenarioSpec, SmdSpec, SurfaceSpec,
 };
 use super::{RunPlan, Study};
 use crate::metrics::structural::UkNaFactors;
 use crate::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement, laws};
 use crate::pedestrian::crowd;
 use crate::pedestrian::linear::{
-    Body, Harmonic, LinearPedestrian, Pacing, PacingHistory, RangedSet, SmdBody, SmdLaw,
+    Body, Harmonic, LinearPedestrian, Pacing, RangedSet, SmdBody, SmdLaw,
 };
+use crate::solver::SolverError;
 use crate::solver::bipedal::{BipedalPedestrian, GaitIntegrator, InitialConditions};
 use crate::solver::modal::Integrator;
 use crate::structure::{Direction, Mode, ResponsePoint, SineMotion, Structure, Surface};
 use rand::RngExt;
-use std::path::Path;
 
 /// A run's error (the `error` column): the study key it is about, so the user knows which
 /// line of the study to change, and what went wrong.
@@ -56,6 +56,60 @@ impl<T, E: ToString> AtKey<T> for Result<T, E> {
     fn at(self, key: &str) -> Result<T, RunError> {
         self.map_err(|e| RunError::new(key, e.to_string()))
     }
+}
+
+/// A solver's refusal as a run error at the study key it is about: the time step, the
+/// scenario's run length, the structure's mode or point, or the pedestrian's cohort
+/// (`members` are the run's pedestrians, in the solver's order).
+pub fn solver_error(scenario: &ScenarioSpec, members: &[Member], e: SolverError) -> RunError {
+    use SolverError as E;
+    let at = |k: &str| format!("scenarios.{}.{k}", scenario.name.value);
+    let structure = format!("structures.{}", scenario.structure.value);
+    let cohort = |i: usize| {
+        members.get(i).map_or_else(
+            || at("pedestrians"),
+            |m| format!("cohorts.{}", scenario.pedestrians[m.entry].cohort.value),
+        )
+    };
+    let key = match &e {
+        E::TimeStep { .. }
+        | E::GaitTimeStep { .. }
+        | E::StepTooLarge { .. }
+        | E::Ab4Unstable { .. }
+        | E::BlewUp { .. } => "solver.dt".to_string(),
+        E::TooManySteps { .. }
+        | E::Duration { .. }
+        | E::DurationRequired
+        | E::StandsStill
+        | E::NoPedestriansNoDuration => at("duration"),
+        E::Tail { .. } => at("tail"),
+        E::Transient { .. } => at("transient"),
+        E::NoPedestrians => at("pedestrians"),
+        E::Length { .. } => format!("{structure}.length"),
+        E::Mode { mode, .. } => format!("{structure}.modes.{}", mode.saturating_sub(1)),
+        E::Shape { mode, .. } => format!("{structure}.modes.{}.shape", mode.saturating_sub(1)),
+        E::PointOutside { name, .. } => format!("{structure}.points.{name}"),
+        E::Prescribed { .. } => format!("{structure}.surface"),
+        E::Entry { pedestrian, .. } => members.get(*pedestrian).map_or_else(
+            || at("pedestrians"),
+            |m| at(&format!("pedestrians.{}.enter_at", m.entry)),
+        ),
+        E::Pedestrian { pedestrian, .. } => format!("{}.model", cohort(*pedestrian)),
+        E::NotConverged { pedestrian, .. } => {
+            format!("{}.model.bipedal.initial_conditions", cohort(*pedestrian))
+        }
+    };
+    RunError::new(key, e.to_string())
+}
+
+/// A run's fixed length (`duration` + `tail`) at its time step, held to the step limit
+/// before solving (drawn durations are not checked at load).
+pub fn check_steps(
+    scenario: &ScenarioSpec,
+    (duration_s, tail_s, dt_s): (Option<f64>, f64, f64),
+) -> Result<(), RunError> {
+    let Some(d) = duration_s else { return Ok(()) };
+    super::check::steps(d + tail_s, dt_s).at(&format!("scenarios.{}.duration", scenario.name.value))
 }
 
 /// The MF/SMD scheme of `solver.integrator` (the load check refuses the others).
@@ -163,12 +217,13 @@ pub fn surface(
             None,
         ));
     }
-    let length_m = s.length.as_ref().map(|l| l.get(picks)).ok_or_else(|| {
-        RunError::new(
-            format!("structures.{name}.length"),
-            "structure without length",
-        )
-    })?;
+    let length_key = format!("structures.{name}.length");
+    let length_m = s
+        .length
+        .as_ref()
+        .map(|l| l.get(picks))
+        .ok_or_else(|| RunError::new(&length_key, "structure without length"))?;
+    super::check::shape_samples(length_m).at(&length_key)?;
     let shapes = &study.shapes[name];
     let modes = s
         .modes
@@ -365,11 +420,7 @@ pub fn linear_pedestrian(
         None => Pacing::Constant {
             fs_hz: g.step_frequency_hz,
         },
-        Some(ps) => {
-            let pacing_key = format!("{key}.pacing");
-            let points = pacing_points(&ps.value, study.dir()).at(&pacing_key)?;
-            Pacing::History(PacingHistory::new(points).at(&pacing_key)?)
-        }
+        Some(_) => Pacing::History(study.pacing[&p.cohort.value].clone()),
     };
     let mut harmonics = match c.dlf.as_ref().map(|d| &d.value) {
         Some(DlfSpec::Values(v)) => {
@@ -476,33 +527,6 @@ fn smd_body(
             key,
             "an SMD model takes `parameters` (a named set) or all of mass, stiffness, damping",
         )),
-    }
-}
-
-/// The (t, f_s) points of a pacing history, s and Hz; CSV files are read relative to `dir`.
-fn pacing_points(p: &PacingSpec, dir: &Path) -> Result<Vec<(f64, f64)>, String> {
-    match p {
-        PacingSpec::History(h) => Ok(h.iter().map(|r| (r[0], r[1])).collect()),
-        PacingSpec::Csv(name) => {
-            let file = dir.join(name);
-            let mut rdr = csv::Reader::from_path(&file)
-                .map_err(|e| format!("cannot read pacing CSV {}: {e}", file.display()))?;
-            let header = rdr.headers().map_err(|e| e.to_string())?.clone();
-            let col = |n: &str| header.iter().position(|h| h.trim() == n);
-            let (Some(ti), Some(fi)) = (col("t"), col("fs")) else {
-                return Err(format!("{}: needs columns `t` and `fs`", file.display()));
-            };
-            rdr.records()
-                .enumerate()
-                .map(|(i, rec)| {
-                    let rec = rec.map_err(|e| e.to_string())?;
-                    let num = |j: usize| rec.get(j).and_then(|v| v.trim().parse::<f64>().ok());
-                    num(ti)
-                        .zip(num(fi))
-                        .ok_or_else(|| format!("{}:{}: not a number", file.display(), i + 2))
-                })
-                .collect()
-        }
     }
 }
 

@@ -3,11 +3,18 @@
 //! scenarios, structures and cohorts, model/surface combinations, response points on the
 //! path, and the time step against the highest frequency.
 
-use super::Study;
-use super::located::StudyError;
+use super::inputs::LIMITS;
+use super::located::{Loc, StudyError};
 use super::names::{Named, Scheme};
 use super::param::{Cell, Param};
-use super::spec::{ModelSpec, StructureSpec, loc_of};
+use super::spec::{
+    BipedalSpec, CohortSpec, DlfSpec, ModelSpec, ScenarioSpec, SmdSpec, StructureSpec, StudySpec,
+    loc_of,
+};
+use super::{ScenarioPlan, Study};
+use crate::solver::bipedal::MAX_GAIT_DT_S;
+use crate::structure::SHAPE_DX_M;
+use serde_saphyr::Spanned;
 
 /// A physical bound on a numeric key, declared next to the key where it is visited
 /// ([`super::visit`]) and checked on every listed value at load time.
@@ -43,8 +50,9 @@ impl Bound {
         Bound::new(|v| v > 0.0, "a natural frequency must be > 0 Hz");
     /// Step frequency f_s, Hz.
     pub const STEP_FREQUENCY: Bound = Bound::new(|v| v > 0.0, "a step frequency must be > 0 Hz");
-    /// Walking speed, m/s.
-    pub const SPEED: Bound = Bound::new(|v| v >= 0.0, "a speed must be >= 0 m/s");
+    /// Walking speed, m/s: a pedestrian standing still never leaves, and its gait has no
+    /// step length.
+    pub const SPEED: Bound = Bound::new(|v| v > 0.0, "a walking speed must be > 0 m/s");
     /// Step length d_s, m.
     pub const STEP_LENGTH: Bound = Bound::new(|v| v > 0.0, "a step length must be > 0 m");
     /// Body height, m.
@@ -111,7 +119,250 @@ impl Bound {
 pub fn validate(study: &Study) -> Result<(), StudyError> {
     check_references(study)?;
     check_structures(study)?;
+    for (name, c) in &study.spec.cohorts {
+        check_cohort(study, name, c)?;
+    }
+    for s in &study.spec.scenarios {
+        check_scenario(study, s)?;
+    }
     Ok(())
+}
+
+/// The study name is one folder name under `-o`: nothing that climbs out (`..`, `/`, `\`,
+/// an absolute path), hides (`.`), reads as an option (`-x`) or breaks a path (NUL, controls).
+pub fn study_name(name: &Spanned<String>) -> Result<(), String> {
+    let n = name.value.as_str();
+    let why = if n.is_empty() {
+        "is empty"
+    } else if n == "." || n == ".." {
+        "is `.` or `..`"
+    } else if n.contains(['/', '\\']) {
+        "contains `/` or `\\` (it would leave the output folder)"
+    } else if n.starts_with('-') {
+        "starts with `-`"
+    } else if n.starts_with('.') {
+        "starts with `.` (a hidden folder)"
+    } else if n.chars().any(char::is_control) {
+        "contains a control character or NUL"
+    } else {
+        return Ok(());
+    };
+    Err(format!(
+        "the study name {n:?} {why}: it must be a plain folder name"
+    ))
+}
+
+/// At most [`LIMITS`]`.runs` runs; an error names the scenario with the most.
+pub fn run_count(spec: &StudySpec, plans: &[ScenarioPlan]) -> Result<(), (Loc, String, String)> {
+    let total = plans.iter().fold(0u64, |t, p| t.saturating_add(p.runs));
+    let Some((s, p)) = spec
+        .scenarios
+        .iter()
+        .zip(plans)
+        .max_by_key(|(_, p)| p.runs)
+        .filter(|_| total > LIMITS.runs)
+    else {
+        return Ok(());
+    };
+    Err((
+        loc_of(&s.name),
+        format!("scenarios.{}", s.name.value),
+        format!(
+            "scenario `{}` has {} runs (grid points × case rows × samples), the study {total}: more than stride's limit of {} runs a study (docs/study-format.md \"Limits\")",
+            p.name, p.runs, LIMITS.runs
+        ),
+    ))
+}
+
+/// The mode shape samples of a path of `length_m`, refused beyond [`LIMITS`]`.shape_samples`.
+pub fn shape_samples(length_m: f64) -> Result<(), String> {
+    let samples = (length_m / SHAPE_DX_M).ceil();
+    if samples > LIMITS.shape_samples as f64 {
+        return Err(format!(
+            "a path of {length_m} m needs {samples:.0} samples per mode shape (one per {} mm): more than stride's limit of {} (docs/study-format.md \"Limits\")",
+            SHAPE_DX_M * 1e3,
+            LIMITS.shape_samples
+        ));
+    }
+    Ok(())
+}
+
+/// The time steps of a run of `seconds` at `dt_s`, refused beyond [`LIMITS`]`.steps`.
+pub fn steps(seconds: f64, dt_s: f64) -> Result<(), String> {
+    let steps = (seconds / dt_s).ceil();
+    if steps > LIMITS.steps as f64 {
+        return Err(format!(
+            "{seconds} s at dt = {dt_s} s is {steps:.0} time steps: more than stride's limit of {} a run (docs/study-format.md \"Limits\"); shorten the run or raise dt",
+            LIMITS.steps
+        ));
+    }
+    Ok(())
+}
+
+/// What fails every run of a cohort whatever its draws: DLF phases that do not match the
+/// harmonics, an SMD body or a bipedal model missing a value.
+fn check_cohort(study: &Study, name: &str, c: &CohortSpec) -> Result<(), StudyError> {
+    let key = format!("cohorts.{name}");
+    if let (Some(phases), Some(d)) = (&c.dlf_phases, &c.dlf)
+        && let DlfSpec::Values(dlfs) = &d.value
+        && phases.len() != dlfs.len()
+    {
+        let loc = phases.first().map_or_else(|| loc_of(d), |p| p.loc);
+        return Err(study
+            .error(
+                loc,
+                &format!("{key}.dlf_phases"),
+                format!(
+                    "dlf_phases has {} values for {} harmonic(s) of `dlf`",
+                    phases.len(),
+                    dlfs.len()
+                ),
+            )
+            .help("give one phase (degrees) per listed DLF"));
+    }
+    let model = loc_of(&c.model);
+    match &c.model.value {
+        ModelSpec::MovingForce(_) => Ok(()),
+        ModelSpec::Smd(s) => check_smd(study, model, &format!("{key}.model.smd"), s),
+        ModelSpec::Bipedal(b) => check_bipedal(study, model, &key, c, b),
+    }
+}
+
+/// An SMD body is a named set (with both or none of its range values) or all three values.
+fn check_smd(study: &Study, loc: Loc, key: &str, s: &SmdSpec) -> Result<(), StudyError> {
+    let explicit = [&s.mass, &s.stiffness, &s.damping].map(Option::is_some);
+    let ranged = [&s.damping_ratio, &s.natural_frequency].map(Option::is_some);
+    let msg = match (&s.parameters, explicit) {
+        (Some(_), [false, false, false]) if ranged[0] != ranged[1] => {
+            "give both damping_ratio and natural_frequency, or neither"
+        }
+        (Some(_), [false, false, false]) | (None, [true, true, true]) => return Ok(()),
+        _ => "an SMD model takes `parameters` (a named set) or all of mass, stiffness, damping",
+    };
+    Err(study.error(loc, key, msg))
+}
+
+/// A bipedal model has each leg value, given or from its `law` (which needs the height),
+/// and a vertical velocity unless its initial conditions converge.
+fn check_bipedal(
+    study: &Study,
+    loc: Loc,
+    cohort: &str,
+    c: &CohortSpec,
+    b: &BipedalSpec,
+) -> Result<(), StudyError> {
+    let key = format!("{cohort}.model.bipedal");
+    if b.law.is_some() && c.height.is_none() {
+        return Err(study.error(
+            loc,
+            &format!("{cohort}.height"),
+            "a bipedal law needs the cohort's `height` (m)",
+        ));
+    }
+    let needed = [
+        ("rest_length", &b.rest_length),
+        ("leg_stiffness", &b.leg_stiffness),
+        ("attack_angle", &b.attack_angle),
+        ("damping_ratio", &b.damping_ratio),
+    ];
+    if let Some((name, _)) = needed.iter().find(|(_, v)| v.is_none() && b.law.is_none()) {
+        return Err(study
+            .error(
+                loc,
+                &format!("{key}.{name}"),
+                format!("a bipedal model needs `{name}` (or a `law`)"),
+            )
+            .help("docs/study-format.md \"Bipedal\" lists the keys"));
+    }
+    let converges = b.initial_conditions.as_ref().is_some_and(|i| {
+        i.listed_values()
+            .iter()
+            .all(|v| **v == crate::solver::bipedal::InitialConditions::Converged)
+    });
+    if b.vertical_velocity.is_none() && !converges {
+        return Err(study.error(
+            loc,
+            &format!("{key}.vertical_velocity"),
+            "a bipedal model needs `vertical_velocity` (m/s), or `initial_conditions: converge`",
+        ));
+    }
+    Ok(())
+}
+
+/// What fails every run of a scenario whatever its draws: a bipedal time step beyond the
+/// gait's limit, a stream missing its rate or width, a group or run too large to hold.
+fn check_scenario(study: &Study, s: &ScenarioSpec) -> Result<(), StudyError> {
+    let spec = &study.spec;
+    let key = format!("scenarios.{}", s.name.value);
+    let bipedal = s.pedestrians.iter().any(|p| {
+        spec.cohorts
+            .get(&p.cohort.value)
+            .is_some_and(|c| matches!(c.model.value, ModelSpec::Bipedal(_)))
+    });
+    let dts = numbers(&spec.solver.dt);
+    if bipedal && let Some(dt) = dts.iter().find(|&&dt| dt > MAX_GAIT_DT_S) {
+        return Err(study
+            .error(
+                spec.solver.dt.loc,
+                "solver.dt",
+                format!(
+                    "dt = {dt} s is too large for the bipedal pedestrians of scenario `{}`: their gait events need dt ≤ {MAX_GAIT_DT_S} s",
+                    s.name.value
+                ),
+            )
+            .help("use dt = 0.001 s or less (the thesis' bipedal runs use 1e-4 to 1e-3 s)"));
+    }
+    for (i, p) in s.pedestrians.iter().enumerate() {
+        let at = format!("{key}.pedestrians.{i}");
+        if let Some(n) = p
+            .count
+            .listed_values()
+            .into_iter()
+            .find(|n| u64::from(**n) > LIMITS.count)
+        {
+            return Err(study.error(
+                p.count.loc,
+                &format!("{at}.count"),
+                format!(
+                    "count {n} is more than stride's limit of {} pedestrians an entry (docs/study-format.md \"Limits\")",
+                    LIMITS.count
+                ),
+            ));
+        }
+        let Some(st) = &p.stream else { continue };
+        let rate = [st.flow.is_some(), st.density.is_some(), st.class.is_some()];
+        let loc = st.duration.loc;
+        if rate.iter().filter(|b| **b).count() != 1 {
+            return Err(study.error(
+                loc,
+                &format!("{at}.stream"),
+                "a stream takes exactly one of `flow`, `density`, `class`",
+            ));
+        }
+        if !rate[0] && st.width.is_none() {
+            return Err(study.error(
+                loc,
+                &format!("{at}.stream.width"),
+                "a stream from a density or class needs the deck `width` (m)",
+            ));
+        }
+    }
+    // Fixed run lengths: the time steps of the longest run at the smallest dt.
+    let Some(d) = &s.duration else { return Ok(()) };
+    let (Some(duration), Some(dt)) = (max(&numbers(d)), dts.iter().copied().reduce(f64::min))
+    else {
+        return Ok(());
+    };
+    let tail = s
+        .tail
+        .as_ref()
+        .and_then(|t| max(&numbers(t)))
+        .unwrap_or(0.0);
+    steps(duration + tail, dt).map_err(|msg| study.error(d.loc, &format!("{key}.duration"), msg))
+}
+
+fn max(v: &[f64]) -> Option<f64> {
+    v.iter().copied().reduce(f64::max)
 }
 
 fn check_references(study: &Study) -> Result<(), StudyError> {

@@ -8,6 +8,7 @@ pub mod build;
 pub mod check;
 pub(crate) mod correlate;
 pub(crate) mod expr;
+pub mod inputs;
 pub(crate) mod keypath;
 pub mod located;
 pub mod names;
@@ -25,6 +26,7 @@ use sha2::{Digest, Sha256};
 use spec::{CellSpec, StudySpec};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use visit::{Variation, Visit};
 
 /// The JSON Schema of study files, generated from the same types serde reads.
@@ -141,7 +143,8 @@ pub struct Study {
     pub path: PathBuf,
     /// Its contents.
     pub text: String,
-    /// SHA-256 of the contents, hex.
+    /// SHA-256 of the contents and of every file the study reads, hex
+    /// ([`inputs::InputFiles::hash`]): what `--resume`, `merge` and footers compare.
     pub hash: String,
     /// The parsed study.
     pub spec: StudySpec,
@@ -153,6 +156,8 @@ pub struct Study {
     pub plans: Vec<ScenarioPlan>,
     /// Mode shapes per structure, sampled once.
     pub shapes: BTreeMap<String, Vec<crate::structure::ModeShape>>,
+    /// Pacing histories by cohort, read once at load and shared by every run.
+    pub pacing: BTreeMap<String, Arc<crate::pedestrian::linear::PacingHistory>>,
     /// Compiled `expr` scalars, each after those it reads.
     pub exprs: Vec<expr::RunExpr>,
     /// Groups of correlated random inputs.
@@ -165,7 +170,7 @@ impl Study {
     /// Read, parse and validate a study file.
     pub fn load(path: &Path) -> Result<Study, StudyError> {
         let start = std::time::Instant::now();
-        let text = std::fs::read_to_string(path).map_err(|e| {
+        let text = inputs::read_text(path).map_err(|e| {
             StudyError::new(
                 path,
                 Loc::default(),
@@ -184,10 +189,14 @@ impl Study {
         // Parse: syntax, types, unknown keys and unknown names fail here, located.
         let mut spec: StudySpec =
             serde_saphyr::from_str(&text).map_err(|e| parse_error(path, &text, &e))?;
-        let hash = format!("{:x}", Sha256::digest(text.as_bytes()));
         let err = |loc: Loc, key: &str, msg: String| {
             StudyError::new(path, loc, key, msg).with_source(&text)
         };
+        check::study_name(&spec.study).map_err(|msg| {
+            err(spec::loc_of(&spec.study), "study", msg)
+                .help("the study name is the one folder of its results under -o: use letters, digits, `-`, `_` and `.`")
+        })?;
+        let mut files = inputs::InputFiles::default();
 
         // A law written as a plain name (`dlf: young-2001`) is located where `dlf` is.
         for c in spec.cohorts.values_mut() {
@@ -202,7 +211,7 @@ impl Study {
         }
         // Record every param's path, then turn case columns into case params.
         spec.visit("", Bound::NONE, &mut |_| {});
-        let (cases, case_vars, origin) = match load_cases(path, &text, &mut spec)? {
+        let (cases, case_vars, origin) = match load_cases(path, &text, &mut spec, &mut files)? {
             Some((c, v, o)) => (Some(c), v, Some(o)),
             None => (None, Vec::new(), None),
         };
@@ -291,17 +300,21 @@ impl Study {
 
         // Number the runs.
         let plans = scenario_plans(&spec, &slots, &exprs, cases.as_ref());
-        // Sample the mode shapes once, then check what needs the whole study.
-        let shapes = shapes::sample_shapes(path, &text, &spec)?;
+        check::run_count(&spec, &plans).map_err(|(loc, key, msg)| err(loc, &key, msg))?;
+        // Sample the mode shapes once and read the pacing tables, then check what needs the
+        // whole study.
+        let shapes = shapes::sample_shapes(path, &text, &spec, &mut files)?;
+        let pacing = inputs::pacing_tables(path, &text, &spec, &mut files)?;
         let study = Study {
             path: path.to_path_buf(),
+            hash: files.hash(&text),
             text,
-            hash,
             spec,
             slots,
             cases,
             plans,
             shapes,
+            pacing,
             exprs,
             copulas,
             load_s: 0.0,
@@ -573,16 +586,19 @@ fn scenario_plans(
             .iter()
             .any(|&i| matches!(slots[i].variation, Variation::Case(_)));
         let in_order = exprs.iter().map(|e| e.slot).filter(|e| ids.contains(e));
-        let grid: u64 = axes
+        let grid = axes
             .iter()
             .map(|&i| grid_len(&slots[i].variation) as u64)
-            .product();
+            .fold(1u64, u64::saturating_mul);
         let n_cases = if uses_cases {
             cases.map_or(1, |c| c.labels.len() as u64)
         } else {
             1
         };
-        let runs = grid * n_cases * u64::from(samples);
+        // Saturating: an absurd product is refused by the run limit, not wrapped.
+        let runs = grid
+            .saturating_mul(n_cases)
+            .saturating_mul(u64::from(samples));
         plans.push(ScenarioPlan {
             name,
             axes,
@@ -592,7 +608,7 @@ fn scenario_plans(
             runs,
             first_run,
         });
-        first_run += runs;
+        first_run = first_run.saturating_add(runs);
     }
     plans
 }
@@ -747,6 +763,7 @@ fn load_cases(
     path: &Path,
     text: &str,
     spec: &mut StudySpec,
+    files: &mut inputs::InputFiles,
 ) -> Result<Option<(Cases, Vec<CaseVar>, CaseOrigin)>, StudyError> {
     let Some(cases) = &spec.cases else {
         return Ok(None);
@@ -773,16 +790,14 @@ fn load_cases(
     }
     // Or a CSV table: read it, then point errors at its header and fields.
     if let Some(csv_name) = &cases.csv {
-        let file = path
-            .parent()
-            .unwrap_or(Path::new("."))
-            .join(&csv_name.value);
-        let csv_text = std::fs::read_to_string(&file).map_err(|e| {
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let file = dir.join(&csv_name.value);
+        let csv_text = files.read(dir, &csv_name.value).map_err(|e| {
             StudyError::new(
                 path,
                 spec::loc_of(csv_name),
                 "cases.csv",
-                format!("cannot read cases CSV {}: {e}", file.display()),
+                format!("cases CSV: {e}"),
             )
             .with_source(text)
         })?;

@@ -431,6 +431,12 @@ impl<'de, T: ParamValue> Visitor<'de> for KindVisitor<T> {
                         "linspace needs [start, stop, count] with count >= 1",
                     ));
                 }
+                let limit = super::inputs::LIMITS.grid_values;
+                if u64::from(n) > limit {
+                    return Err(de::Error::custom(format!(
+                        "linspace of {n} values: more than stride's limit of {limit} values an axis (docs/study-format.md \"Limits\")"
+                    )));
+                }
                 let step = if n > 1 {
                     (b - a) / f64::from(n - 1)
                 } else {

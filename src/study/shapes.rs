@@ -1,14 +1,19 @@
 //! Mode shapes as declared: built from their spec, checked over the structure's path and,
 //! where the length is fixed, sampled once for all runs.
 
+use super::inputs::InputFiles;
 use super::located::StudyError;
 use super::spec::{ShapeSpec, StudySpec, loc_of};
 use crate::structure::{ModeShape, SHAPE_DX_M, ShapeExpr};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// Build a mode shape as declared; CSV files are read relative to `dir`.
-pub fn mode_shape(spec: &ShapeSpec, dir: &Path) -> Result<ModeShape, String> {
+/// Build a mode shape as declared; CSV files are read relative to `dir`, into `files`.
+pub fn mode_shape(
+    spec: &ShapeSpec,
+    dir: &Path,
+    files: &mut InputFiles,
+) -> Result<ModeShape, String> {
     Ok(match spec {
         ShapeSpec::Expr(e) => ModeShape::Expr(ShapeExpr::parse(e)?),
         ShapeSpec::Polynomial(c) => {
@@ -31,8 +36,10 @@ pub fn mode_shape(spec: &ShapeSpec, dir: &Path) -> Result<ModeShape, String> {
         }
         ShapeSpec::Csv(name) => {
             let file = dir.join(name);
-            let mut rdr = csv::Reader::from_path(&file)
-                .map_err(|e| format!("cannot read mode shape CSV {}: {e}", file.display()))?;
+            let text = files
+                .read(dir, name)
+                .map_err(|e| format!("mode shape CSV: {e}"))?;
+            let mut rdr = csv::Reader::from_reader(text.as_bytes());
             let header = rdr
                 .headers()
                 .map_err(|e| format!("{}: {e}", file.display()))?
@@ -66,7 +73,7 @@ pub fn mode_shape(spec: &ShapeSpec, dir: &Path) -> Result<ModeShape, String> {
         }
         ShapeSpec::Mirror(m) => ModeShape::Mirror {
             about_m: m.about,
-            shape: Box::new(mode_shape(&m.shape.value, dir)?),
+            shape: Box::new(mode_shape(&m.shape.value, dir, files)?),
         },
     })
 }
@@ -85,30 +92,38 @@ fn table_points(mut pts: Vec<(f64, f64)>) -> Result<Vec<(f64, f64)>, String> {
     Ok(pts)
 }
 
-/// Every declared mode shape, checked over its structure's path and, where the length is
-/// fixed, sampled once for all runs.
+/// Every declared mode shape, checked over its structure's path (at its first listed length)
+/// and, where the length is fixed, sampled once for all runs. Every listed length is held to
+/// the shape sample limit before anything is tabulated.
 pub fn sample_shapes(
     study_path: &Path,
     text: &str,
     spec: &StudySpec,
+    files: &mut InputFiles,
 ) -> Result<BTreeMap<String, Vec<ModeShape>>, StudyError> {
     let dir = study_path.parent().unwrap_or(Path::new("."));
     let mut out = BTreeMap::new();
     for (name, s) in &spec.structures {
-        let Some(length) = s
-            .length
-            .as_ref()
-            .and_then(|l| l.listed_values().first().copied().copied())
-        else {
-            continue;
-        };
+        let Some(l) = &s.length else { continue };
+        let lengths = l.listed_values();
+        for &&length in &lengths {
+            super::check::shape_samples(length).map_err(|msg| {
+                StudyError::new(study_path, l.loc, format!("structures.{name}.length"), msg)
+                    .with_source(text)
+            })?;
+        }
         let mut shapes = Vec::new();
         for (i, m) in s.modes.iter().enumerate() {
             let key = format!("structures.{name}.modes.{i}.shape");
             let err = |msg: String| {
                 StudyError::new(study_path, loc_of(&m.shape), key.as_str(), msg).with_source(text)
             };
-            let shape = mode_shape(&m.shape.value, dir).map_err(err)?;
+            let shape = mode_shape(&m.shape.value, dir, files).map_err(err)?;
+            // A drawn length has no value to check the shape at before the runs.
+            let Some(&&length) = lengths.first() else {
+                shapes.push(shape);
+                continue;
+            };
             let table = shape.tabulate(length, SHAPE_DX_M);
             if table.has_non_finite() {
                 return Err(err(

@@ -41,12 +41,16 @@ cohorts:
     model:
       smd:
         parameters: { grid: [gomez-2016] }
-        mass: { grid: [60] }
-        stiffness: { grid: [20000] }
-        damping: { grid: [1000] }
         damping_ratio: { grid: [0.15] }
         natural_frequency: { grid: [2.4] }
     dlf: { law: { grid: [young-2001] } }
+  smd_values:
+    mass: { grid: [75] }
+    step_frequency: { grid: [2.0] }
+    step_length: { grid: [0.75] }
+    model:
+      smd: { mass: { grid: [60] }, stiffness: { grid: [20000] }, damping: { grid: [1000] } }
+    dlf: [{ grid: [0.4] }]
   walker:
     mass: { grid: [75] }
     height: { grid: [1.75] }
@@ -79,11 +83,12 @@ scenarios:
         direction: { grid: [backward] }
         stream:
           density: { grid: [0.5] }
-          class: { grid: [setra-i] }
-          flow: { grid: [0.5] }
           width: { grid: [2.0] }
           duration: { grid: [5] }
+      - { cohort: mf, stream: { class: { grid: [setra-i] }, width: { grid: [2.0] }, duration: { grid: [5] } } }
+      - { cohort: mf, stream: { flow: { grid: [0.5] }, duration: { grid: [5] } } }
       - cohort: smd
+      - cohort: smd_values
   - name: walk
     structure: ground
     duration: { grid: [5] }

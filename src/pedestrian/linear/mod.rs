@@ -9,7 +9,7 @@ mod pacing;
 mod smd;
 
 pub use dlf::DlfLaw;
-pub use pacing::{Pacing, PacingHistory};
+pub use pacing::{Pacing, PacingError, PacingHistory};
 pub use smd::{RangedSet, SmdBody, SmdLaw};
 
 use super::G;

@@ -4,6 +4,7 @@
 //! τ is the pedestrian's own time, τ = t − enter_at.
 
 use std::f64::consts::TAU;
+use std::sync::Arc;
 
 /// How fast a pedestrian steps.
 #[derive(Clone, Debug, PartialEq)]
@@ -13,8 +14,8 @@ pub enum Pacing {
         /// Step frequency, Hz.
         fs_hz: f64,
     },
-    /// Piecewise-linear f_s(τ), constant beyond the ends.
-    History(PacingHistory),
+    /// Piecewise-linear f_s(τ), constant beyond the ends; one table shared by every run.
+    History(Arc<PacingHistory>),
 }
 
 impl Pacing {
@@ -64,23 +65,41 @@ pub struct PacingHistory {
     offset_rad: f64,
 }
 
+/// Why a pacing history was refused, and at which of its points (0-based), so a caller can
+/// point at the row of its table.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{message}")]
+pub struct PacingError {
+    /// Index of the offending point (0 for an empty history).
+    pub point: usize,
+    /// What is wrong.
+    pub message: String,
+}
+
 impl PacingHistory {
     /// Build from (τ_s, f_s in Hz) points with strictly increasing times and positive rates.
-    pub fn new(points: Vec<(f64, f64)>) -> Result<Self, String> {
+    pub fn new(points: Vec<(f64, f64)>) -> Result<Self, PacingError> {
+        let fail = |point: usize, message: String| Err(PacingError { point, message });
         if points.is_empty() {
-            return Err("pacing history needs at least one (t, fs) point".into());
+            return fail(0, "pacing history needs at least one (t, fs) point".into());
         }
-        for &(t, f) in &points {
+        for (i, &(t, f)) in points.iter().enumerate() {
             if !t.is_finite() {
-                return Err(format!("pacing history time must be finite, got {t} s"));
+                return fail(i, format!("pacing history time must be finite, got {t} s"));
             }
-            check_rate(f).map_err(|e| format!("pacing history at t = {t} s: {e}"))?;
+            if let Err(e) = check_rate(f) {
+                return fail(i, format!("pacing history at t = {t} s: {e}"));
+            }
         }
-        if let Some(w) = points.windows(2).find(|w| w[1].0 <= w[0].0) {
-            return Err(format!(
-                "pacing history times must increase strictly: {} s follows {} s",
-                w[1].0, w[0].0
-            ));
+        if let Some(i) = points.windows(2).position(|w| w[1].0 <= w[0].0) {
+            return fail(
+                i + 1,
+                format!(
+                    "pacing history times must increase strictly: {} s follows {} s",
+                    points[i + 1].0,
+                    points[i].0
+                ),
+            );
         }
         let mut cumulative_rad = Vec::with_capacity(points.len());
         let mut acc = 0.0;
@@ -146,7 +165,9 @@ mod tests {
     /// A ramp 1.5 → 1.7 Hz over 0–10 s: φ(10) = 2π · 16 (trapezoid exact for linear f_s).
     #[test]
     fn history_phase_integrates_ramp() {
-        let h = Pacing::History(PacingHistory::new(vec![(0.0, 1.5), (10.0, 1.7)]).unwrap());
+        let h = Pacing::History(Arc::new(
+            PacingHistory::new(vec![(0.0, 1.5), (10.0, 1.7)]).unwrap(),
+        ));
         assert!((h.phase_rad(10.0) - TAU * 16.0).abs() < 1e-9);
         assert!((h.phase_rad(5.0) - TAU * (7.5 + 0.5 * 0.1 * 5.0)).abs() < 1e-9);
         assert!((h.rate_hz(5.0) - 1.6).abs() < 1e-12);
@@ -166,7 +187,12 @@ mod tests {
     #[test]
     fn bad_histories_are_rejected() {
         assert!(PacingHistory::new(vec![]).is_err());
-        assert!(PacingHistory::new(vec![(0.0, 1.5), (0.0, 1.6)]).is_err());
+        assert_eq!(
+            PacingHistory::new(vec![(0.0, 1.5), (0.0, 1.6)])
+                .unwrap_err()
+                .point,
+            1
+        );
         assert!(PacingHistory::new(vec![(0.0, -1.5)]).is_err());
         assert!(Pacing::Constant { fs_hz: 0.0 }.validate().is_err());
     }

@@ -260,17 +260,19 @@ impl StartState {
     }
 }
 
+/// Largest time step of a bipedal run, s: the gait events need it to be located.
+pub const MAX_GAIT_DT_S: f64 = 0.01;
+
 fn validate(
     surface: &Surface,
     pedestrians: &[BipedalPedestrian],
     settings: &GaitSettings,
 ) -> Result<(), SolverError> {
-    const MAX_DT_S: f64 = 0.01;
     let dt_s = settings.dt_s;
-    if !(dt_s.is_finite() && dt_s > 0.0 && dt_s <= MAX_DT_S) {
+    if !(dt_s.is_finite() && dt_s > 0.0 && dt_s <= MAX_GAIT_DT_S) {
         return Err(SolverError::GaitTimeStep {
             dt_s,
-            max_s: MAX_DT_S,
+            max_s: MAX_GAIT_DT_S,
         });
     }
     if !(settings.tail_s.is_finite() && settings.tail_s >= 0.0) {
