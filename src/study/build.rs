@@ -344,11 +344,22 @@ pub fn members(
 ) -> Result<Vec<Member>, RunError> {
     let picks = &plan.picks;
     let mut out = Vec::new();
+    // The members of a run are held at once: at most the limit, whatever the arrivals.
+    let within_limit = |n: usize, key: &str| {
+        let limit = super::inputs::LIMITS.pedestrians;
+        if n as u64 > limit {
+            return Err(RunError::new(
+                key,
+                format!(
+                    "this run has more than {limit} pedestrians, stride's limit a run (docs/study-format.md \"Limits\"): lower the count, flow, density or duration"
+                ),
+            ));
+        }
+        Ok(())
+    };
     for (entry, p) in scenario.pedestrians.iter().enumerate() {
-        let key = format!(
-            "scenarios.{}.pedestrians.{entry}.stream",
-            scenario.name.value
-        );
+        let at = format!("scenarios.{}.pedestrians.{entry}", scenario.name.value);
+        let key = format!("{at}.stream");
         let enter_at = p.enter_at.get(picks);
         let Some(stream) = &p.stream else {
             out.extend(group_members(
@@ -358,6 +369,7 @@ pub fn members(
                 picks.clone(),
                 enter_at,
             )?);
+            within_limit(out.len(), &format!("{at}.count"))?;
             continue;
         };
         let c = &study.spec.cohorts[&p.cohort.value];
@@ -399,6 +411,7 @@ pub fn members(
         for (k, t) in times.into_iter().enumerate() {
             let own = study.member_picks(plan, &p.cohort.value, entry, k as u64);
             out.extend(group_members(study, plan, (entry, k as u64), own, t)?);
+            within_limit(out.len(), &key)?;
         }
     }
     Ok(out)

@@ -318,14 +318,14 @@ fn check_scenario(study: &Study, s: &ScenarioSpec) -> Result<(), StudyError> {
             .count
             .listed_values()
             .into_iter()
-            .find(|n| u64::from(**n) > LIMITS.count)
+            .find(|n| u64::from(**n) > LIMITS.pedestrians)
         {
             return Err(study.error(
                 p.count.loc,
                 &format!("{at}.count"),
                 format!(
-                    "count {n} is more than stride's limit of {} pedestrians an entry (docs/study-format.md \"Limits\")",
-                    LIMITS.count
+                    "count {n} is more than stride's limit of {} pedestrians a run (docs/study-format.md \"Limits\")",
+                    LIMITS.pedestrians
                 ),
             ));
         }

@@ -27,20 +27,21 @@ pub struct Limits {
     pub shape_samples: u64,
     /// Time steps of one run ((duration + tail) / dt).
     pub steps: u64,
-    /// Pedestrians of one `pedestrians` entry (`count`).
-    pub count: u64,
+    /// Pedestrians of one run: an entry's `count` (checked at load), and every member of
+    /// its crowd streams (checked as they arrive).
+    pub pedestrians: u64,
 }
 
 /// stride's limits: 64 MiB files, 10^6 values per linspace, 10^8 runs, 10^7 samples per mode
 /// shape (a 10 km path), 5·10^7 time steps per run (almost 14 h at dt = 1 ms), 10^5
-/// pedestrians per entry. Every shipped study is far below each.
+/// pedestrians per run. Every shipped study is far below each.
 pub const LIMITS: Limits = Limits {
     file_bytes: 64 << 20,
     grid_values: 1_000_000,
     runs: 100_000_000,
     shape_samples: 10_000_000,
     steps: 50_000_000,
-    count: 100_000,
+    pedestrians: 100_000,
 };
 
 /// The files a study read at load, by the name the study gives them, with the SHA-256 of

@@ -8,8 +8,8 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 use stride::output::Value;
 use stride::run::pipeline;
-use stride::study::Study;
 use stride::study::located::StudyError;
+use stride::study::{Study, build};
 
 /// A small valid MF study; each test changes one thing in it.
 const BASE: &str = r#"study: t
@@ -273,6 +273,22 @@ fn huge_random_phase_group_is_refused_at_load() {
     );
     let (_dir, path) = study_dir(&text, &[]);
     assert_validate_refuses(&path, "scenarios.cross.pedestrians.0.count", "1000000000");
+}
+
+#[test]
+fn crowd_beyond_the_pedestrian_limit_fails_its_run_before_solving() {
+    let study = from_text(&edited(
+        BASE,
+        "[{ cohort: walker }]",
+        "[{ cohort: walker, stream: { flow: 1000, duration: 200 } }]",
+    ))
+    .unwrap();
+    let plan = study.plan(0);
+    let Err(e) = build::members(&study, &plan, &study.spec.scenarios[0]) else {
+        panic!("200 000 expected arrivals were all built")
+    };
+    assert_eq!(e.key, "scenarios.cross.pedestrians.0.stream", "{e}");
+    assert!(e.message.contains("100000 pedestrians"), "{e}");
 }
 
 #[test]
