@@ -12,6 +12,7 @@ use super::spec::{
     loc_of,
 };
 use super::{ScenarioPlan, Study};
+use crate::pedestrian::linear::{RangedSet, SmdLaw};
 use crate::solver::bipedal::MAX_GAIT_DT_S;
 use crate::structure::SHAPE_DX_M;
 use serde_saphyr::Spanned;
@@ -228,7 +229,8 @@ fn check_cohort(study: &Study, name: &str, c: &CohortSpec) -> Result<(), StudyEr
     }
 }
 
-/// An SMD body is a named set (with both or none of its range values) or all three values.
+/// An SMD body is a named set (with both or none of its range values, as the set takes
+/// them, listed ones within its range) or all three values.
 fn check_smd(study: &Study, loc: Loc, key: &str, s: &SmdSpec) -> Result<(), StudyError> {
     let explicit = [&s.mass, &s.stiffness, &s.damping].map(Option::is_some);
     let ranged = [&s.damping_ratio, &s.natural_frequency].map(Option::is_some);
@@ -236,10 +238,44 @@ fn check_smd(study: &Study, loc: Loc, key: &str, s: &SmdSpec) -> Result<(), Stud
         (Some(_), [false, false, false]) if ranged[0] != ranged[1] => {
             "give both damping_ratio and natural_frequency, or neither"
         }
-        (Some(_), [false, false, false]) | (None, [true, true, true]) => return Ok(()),
+        (Some(sets), [false, false, false]) => return check_smd_sets(study, key, s, sets),
+        (None, [true, true, true]) => return Ok(()),
         _ => "an SMD model takes `parameters` (a named set) or all of mass, stiffness, damping",
     };
     Err(study.error(loc, key, msg))
+}
+
+/// Every listed set of `parameters` with every listed (damping_ratio, natural_frequency):
+/// a set that needs them, refuses them or is out of its Table 13 range fails all its runs.
+fn check_smd_sets(
+    study: &Study,
+    key: &str,
+    s: &SmdSpec,
+    sets: &Param<super::names::SmdSet>,
+) -> Result<(), StudyError> {
+    let ranged: Vec<Option<RangedSet>> = match (&s.damping_ratio, &s.natural_frequency) {
+        (Some(d), Some(f)) => {
+            let (ds, fs) = (numbers(d), numbers(f));
+            ds.iter()
+                .flat_map(|&d| {
+                    fs.iter().map(move |&f| {
+                        Some(RangedSet {
+                            damping_ratio: d,
+                            natural_frequency_hz: f,
+                        })
+                    })
+                })
+                .collect()
+        }
+        _ => vec![None],
+    };
+    for set in sets.listed_values() {
+        for r in &ranged {
+            SmdLaw::from_name(set.name(), *r)
+                .map_err(|msg| study.error(sets.loc, &format!("{key}.parameters"), msg))?;
+        }
+    }
+    Ok(())
 }
 
 /// A bipedal model has each leg value, given or from its `law` (which needs the height),

@@ -421,6 +421,20 @@ fn smd_without_parameters_is_a_load_error() {
 }
 
 #[test]
+fn smd_set_without_its_range_values_is_a_load_error() {
+    let e = refused(&edited(
+        BASE,
+        "{ moving_force: {} }",
+        "{ smd: { parameters: gomez-2016 } }",
+    ));
+    assert_refused_at(
+        &e,
+        "cohorts.walker.model.smd.parameters",
+        "natural frequency",
+    );
+}
+
+#[test]
 fn stream_without_width_is_a_load_error() {
     let e = refused(&edited(
         BASE,
