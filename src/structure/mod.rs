@@ -2,6 +2,7 @@
 //! prescribed sinusoidal surface motion (Eqs. 34–35).
 
 mod direction;
+pub mod expr;
 mod shape;
 
 pub use direction::Direction;

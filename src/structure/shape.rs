@@ -4,7 +4,7 @@
 //! programs export tables. Every form is turned into a [`ShapeTable`] before solving, so the
 //! integrator's inner loop is a linear interpolation whatever the user wrote.
 
-use exmex::{Express, FlatEx};
+use super::expr::Expr;
 use std::fmt;
 use std::sync::Arc;
 
@@ -12,9 +12,7 @@ use std::sync::Arc;
 #[derive(Clone)]
 pub struct ShapeExpr {
     source: String,
-    flat: Box<FlatEx<f64>>,
-    /// For each variable of `flat` (alphabetical, as exmex orders them): true = x, false = pi.
-    slots: Vec<bool>,
+    expr: Box<Expr>,
 }
 
 impl fmt::Debug for ShapeExpr {
@@ -24,29 +22,18 @@ impl fmt::Debug for ShapeExpr {
 }
 
 impl ShapeExpr {
-    /// Parse `source`; the only names allowed are `x` (m) and `pi`.
+    /// Parse `source`; the only name allowed is `x` (m), beside the constants.
     pub fn parse(source: &str) -> Result<Self, String> {
-        let flat =
-            exmex::parse::<f64>(source).map_err(|e| format!("cannot parse expression: {e}"))?;
-        let mut slots = Vec::new();
-        for name in flat.var_names() {
-            match name.as_str() {
-                "x" => slots.push(true),
-                "pi" => slots.push(false),
-                other => {
-                    return Err(format!(
-                        "unknown name `{other}` in expression (allowed: x, pi, PI, E and functions such as sin, cos, exp, sqrt)"
-                    ));
-                }
-            }
+        let expr = Expr::parse(source).map_err(|e| format!("cannot parse expression: {e}"))?;
+        if let Some(other) = expr.names().iter().find(|n| *n != "x") {
+            return Err(format!(
+                "unknown name `{other}` in expression (allowed: x, pi, PI, E and functions such as sin, cos, exp, sqrt)"
+            ));
         }
-        let shape = Self {
+        Ok(Self {
             source: source.to_string(),
-            flat: Box::new(flat),
-            slots,
-        };
-        shape.eval(0.0)?;
-        Ok(shape)
+            expr: Box::new(expr),
+        })
     }
 
     /// The expression text as written.
@@ -54,15 +41,8 @@ impl ShapeExpr {
         &self.source
     }
 
-    fn eval(&self, x: f64) -> Result<f64, String> {
-        let vars: Vec<f64> = self
-            .slots
-            .iter()
-            .map(|&is_x| if is_x { x } else { std::f64::consts::PI })
-            .collect();
-        self.flat
-            .eval(&vars)
-            .map_err(|e| format!("cannot evaluate expression at x = {x}: {e}"))
+    fn eval(&self, x: f64) -> f64 {
+        self.expr.eval(&[x])
     }
 }
 
@@ -99,7 +79,7 @@ impl ModeShape {
     /// study validation reports before any run.
     pub fn value(&self, x_m: f64) -> f64 {
         match self {
-            ModeShape::Expr(e) => e.eval(x_m).unwrap_or(f64::NAN),
+            ModeShape::Expr(e) => e.eval(x_m),
             ModeShape::Polynomial(c) => c.iter().rev().fold(0.0, |acc, &ck| acc * x_m + ck),
             ModeShape::Sine {
                 length_m,

@@ -6,12 +6,13 @@
 //! `cohorts.crowd.speed`, `step_frequency` is `cohorts.crowd.step_frequency`, then
 //! `cohorts.step_frequency`, then a top-level name (a case column that sets no key). Any
 //! value can also be named by its full dotted path in braces: `{structures.deck.length}`.
-//! `pi` (also `PI`, `π`) and `E` are the constants.
+//! `pi` (also `PI`, `π`), `E` (`e`) and `TAU` are the constants. The grammar is that of
+//! mathematics (`-x^2` is −(x²)), see [`crate::structure::expr`].
 
 use super::SlotInfo;
 use super::param::Cell;
 use super::visit::Variation;
-use exmex::{Express, FlatEx};
+use crate::structure::expr::Expr;
 use std::collections::BTreeMap;
 
 /// Where a name of an expression takes its value.
@@ -28,8 +29,8 @@ pub enum Source {
 pub struct RunExpr {
     /// The slot whose value the expression gives.
     pub slot: usize,
-    flat: FlatEx<f64>,
-    /// The value of each variable of `flat`, in its variable order.
+    expr: Expr,
+    /// The value of each name of `expr`, in its order.
     inputs: Vec<Source>,
 }
 
@@ -52,7 +53,7 @@ impl RunExpr {
                 Source::Slot(i) => slot_value(i),
             })
             .collect();
-        self.flat.eval(&vars).unwrap_or(f64::NAN)
+        self.expr.eval(&vars)
     }
 }
 
@@ -138,29 +139,22 @@ pub fn compile(slots: &[SlotInfo], names: &Names) -> Result<Vec<RunExpr>, ExprEr
             message,
             unknown_name: false,
         };
-        let flat = exmex::parse::<f64>(text)
+        let expr = Expr::parse(text)
             .map_err(|e| fail(format!("cannot parse expression `{text}`: {e}")))?;
         let mut inputs = Vec::new();
-        for var in flat.var_names() {
-            let src = match var.as_str() {
-                "pi" => Source::Fixed(std::f64::consts::PI),
-                v => {
-                    let (path, src) =
-                        names
-                            .resolve(&s.path, v)
-                            .map_err(|(message, unknown_name)| ExprError {
-                                unknown_name,
-                                ..fail(message)
-                            })?;
-                    if path == s.path {
-                        return Err(fail(format!("the expression uses its own value `{v}`")));
-                    }
-                    src
-                }
-            };
+        for v in expr.names() {
+            let (path, src) = names
+                .resolve(&s.path, v)
+                .map_err(|(message, unknown_name)| ExprError {
+                    unknown_name,
+                    ..fail(message)
+                })?;
+            if path == s.path {
+                return Err(fail(format!("the expression uses its own value `{v}`")));
+            }
             inputs.push(src);
         }
-        exprs.push(RunExpr { slot, flat, inputs });
+        exprs.push(RunExpr { slot, expr, inputs });
     }
     order(exprs, slots)
 }

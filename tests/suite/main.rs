@@ -14,6 +14,7 @@ mod bipedal_rigid;
 mod bipedal_surface;
 mod cli_errors;
 mod direction;
+mod expressions;
 mod interop;
 mod linear_crossings;
 mod linear_crowd;
