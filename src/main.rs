@@ -135,7 +135,7 @@ fn main() -> ExitCode {
             .and_then(|o| stride::run::cli_check(&studies, &o)),
         Command::Merge { dir, study } => stride::run::cli_merge(&dir, study.as_deref()),
         Command::Schema => {
-            print!("{}", stride::study::json_schema());
+            stride::out!("{}", stride::study::json_schema());
             Ok(0)
         }
     };

@@ -9,6 +9,8 @@
 pub mod check;
 pub mod pipeline;
 mod shard;
+#[macro_use]
+pub mod stdout;
 pub mod work;
 
 pub use shard::Shard;
@@ -300,10 +302,17 @@ pub fn finalize(
                 path.display()
             ));
         }
-        if first != next {
+        if first > next {
             return Err(format!(
-                "runs {next}..{first} are missing or duplicated in {} (is a shard still running or did it fail?)",
+                "runs {next}..{first} are missing in {} (is a shard still running or did it fail?)",
                 dir.display()
+            ));
+        }
+        if first < next {
+            return Err(format!(
+                "runs {first}..{next} are written twice in {}: {} overlaps the part before it (were shards run with different part sizes?)\n  = help: remove the folder and run the study again",
+                dir.display(),
+                path.display()
             ));
         }
         let t = output::read_parquet(&path).map_err(io)?;
@@ -459,7 +468,7 @@ fn load(path: &Path) -> Result<Study, String> {
 /// `stride validate`: parse and check, print scenarios and run counts.
 pub fn cli_validate(path: &Path) -> Result<u8, String> {
     let study = load(path)?;
-    println!(
+    outln!(
         "{}: ok — study `{}`, {} run(s)",
         path.display(),
         study.spec.study.value,
@@ -486,10 +495,10 @@ pub fn cli_validate(path: &Path) -> Result<u8, String> {
             let n = study.cases.as_ref().map_or(0, |c| c.labels.len());
             line += &format!("  cases: {n}");
         }
-        println!("{line}");
+        outln!("{line}");
         for c in &study.copulas {
             if c.slots.iter().any(|s| p.random.contains(s)) {
-                println!("    correlated: {}", names(&c.slots).join(", "));
+                outln!("    correlated: {}", names(&c.slots).join(", "));
             }
         }
     }
@@ -501,7 +510,7 @@ pub fn cli_expand(path: &Path, limit: u64) -> Result<u8, String> {
     use std::io::Write;
     let study = load(path)?;
     let n = study.run_count();
-    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    let mut out = std::io::BufWriter::new(stdout::Stdout);
     let mut write = || -> std::io::Result<()> {
         writeln!(out, "run_id\tscenario\tcase\tsample\tinputs")?;
         for i in 0..n.min(limit) {
@@ -543,7 +552,7 @@ pub fn cli_expand(path: &Path, limit: u64) -> Result<u8, String> {
 pub fn cli_run(path: &Path, opts: &RunOptions) -> Result<u8, String> {
     let study = load(path)?;
     let report = run_study(&study, opts)?;
-    println!(
+    outln!(
         "{}: {} run(s) of {} solved in {:.2} s ({:.0} runs/s), {} failed → {}{}",
         study.spec.study.value,
         report.solved,
@@ -588,7 +597,7 @@ pub fn cli_merge(dir: &Path, study_file: Option<&Path>) -> Result<u8, String> {
         ..work::Stages::default()
     };
     finalize(&study, dir, start, stages)?;
-    println!(
+    outln!(
         "{}: merged {} run(s) → {}",
         study.spec.study.value,
         study.run_count(),
@@ -618,7 +627,7 @@ pub fn cli_check(paths: &[PathBuf], opts: &RunOptions) -> Result<u8, String> {
         let peds =
             output::read_dataset(&report.dir.join("pedestrians")).map_err(|e| e.to_string())?;
         let rows = check::compare(&study, &runs, &peds);
-        print!("{}", check::render(&study, &rows));
+        out!("{}", check::render(&study, &rows));
         if opts.verbose {
             eprint!("{}", report.render_work());
         }

@@ -393,3 +393,103 @@ fn case_column_on_an_expression() {
         "this key is an expression",
     );
 }
+
+/// `stride ARGS` with its stdout a pipe whose reading end is closed at once, as
+/// `stride … | head -0` does: the exit code and stderr.
+fn with_closed_stdout(args: &[&std::ffi::OsStr]) -> Outcome {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_stride"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    Outcome {
+        code: out.status.code().unwrap_or(-1),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// Item 10 of issue 10: every subcommand exits quietly, with its own code (0 here), when
+/// the reader of its output has gone.
+#[test]
+fn a_closed_pipe_is_not_a_panic() {
+    let dir = std::env::temp_dir().join(format!("stride-cli-pipe-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let study = dir.join("pipe.yaml");
+    let expect = "expect:\n  - { scenario: cross, metric: a_max_mid, value: 0, abs_tol: 1000 }\n";
+    std::fs::write(
+        &study,
+        format!("{}{expect}", BASE.replacen("study: t", "study: pipe", 1)),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let (s, o) = (study.as_os_str(), out.as_os_str());
+    let merged = out.join("pipe");
+    let cases: [(&str, Vec<&std::ffi::OsStr>); 6] = [
+        ("validate", vec!["validate".as_ref(), s]),
+        ("schema", vec!["schema".as_ref()]),
+        ("expand", vec!["expand".as_ref(), s]),
+        ("run", vec!["run".as_ref(), s, "-o".as_ref(), o]),
+        ("merge", vec!["merge".as_ref(), merged.as_os_str()]),
+        ("check", vec!["check".as_ref(), s, "-o".as_ref(), o]),
+    ];
+    for (name, args) in cases {
+        let r = with_closed_stdout(&args);
+        assert!(
+            !r.stderr.contains("panicked"),
+            "stride {name} panicked:\n{}",
+            r.stderr
+        );
+        assert_eq!(r.code, 0, "stride {name}: {}", r.stderr);
+        assert!(r.stderr.is_empty(), "stride {name} said:\n{}", r.stderr);
+    }
+}
+
+/// Item 13 of issue 10: `merge` names an overlap of two parts with its range in order.
+#[test]
+fn merge_names_an_overlap_in_order() {
+    let dir = std::env::temp_dir().join(format!("stride-cli-overlap-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let study = dir.join("overlap.yaml");
+    let text = BASE.replacen("study: t", "study: overlap", 1).replacen(
+        "mass: 75",
+        "mass: { grid: [60, 65, 70, 75, 80, 85, 90, 95] }",
+        1,
+    );
+    std::fs::write(&study, text).unwrap();
+    let out = dir.join("out");
+    let run = Command::new(env!("CARGO_BIN_EXE_stride"))
+        .arg("run")
+        .arg(&study)
+        .arg("-o")
+        .arg(&out)
+        .env("STRIDE_CHUNK_RUNS", "4")
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let runs = out.join("overlap").join("runs");
+    std::fs::copy(
+        runs.join("part-000000000000.parquet"),
+        runs.join("part-000000000002.parquet"),
+    )
+    .unwrap();
+    let merge = Command::new(env!("CARGO_BIN_EXE_stride"))
+        .arg("merge")
+        .arg(out.join("overlap"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&merge.stderr);
+    assert_eq!(merge.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("runs 2..4 are written twice") && !stderr.contains("4..2"),
+        "{stderr}"
+    );
+}
