@@ -16,7 +16,12 @@ pub fn key_path_at(text: &str, line: usize, column: usize) -> String {
         .chars()
         .skip(column.saturating_sub(1))
         .collect();
-    let mut keys = flow_keys(&prefix);
+    // At the `:` of a key (where its missing value would be), the key itself.
+    let mut keys = if rest.starts_with(':') {
+        flow_keys(&format!("{prefix}:"))
+    } else {
+        flow_keys(&prefix)
+    };
     keys.extend(key_at(rest.trim_start_matches("- ")));
     let mut idx = line - 1;
     loop {
@@ -46,6 +51,48 @@ pub fn key_path_at(text: &str, line: usize, column: usize) -> String {
         idx = j;
     }
     keys.join(".")
+}
+
+/// Where the key path `key` is written in `text`: the line and column (1-based) of its key,
+/// or of the deepest enclosing key that is written (a default or a missing key is located at
+/// its mapping). `rename` maps a path read from the text to the naming `key` uses (e.g.
+/// scenarios by name). `None` if no part of the path is written.
+pub fn locate(text: &str, key: &str, rename: impl Fn(String) -> String) -> Option<(usize, usize)> {
+    let mut best: Option<(usize, (usize, usize))> = None;
+    for (i, l) in text.lines().enumerate() {
+        if is_blank(l) {
+            continue;
+        }
+        let chars: Vec<char> = l.chars().collect();
+        for (j, c) in chars.iter().enumerate() {
+            let starts = j == 0 || matches!(chars[j - 1], ' ' | '{' | '[' | ',');
+            if !starts || c.is_whitespace() || *c == '#' || *c == '-' {
+                continue;
+            }
+            let path = rename(key_path_at(text, i + 1, j + 1));
+            if path == key {
+                return Some((i + 1, j + 1));
+            }
+            let within = |outer: &str, inner: &str| {
+                !outer.is_empty()
+                    && inner.starts_with(outer)
+                    && inner[outer.len()..].starts_with('.')
+            };
+            // The first key inside `key` (e.g. the `name` of a list item) locates `key`
+            // itself; otherwise the deepest written parent does.
+            let score = if within(key, &path) {
+                key.len()
+            } else if within(&path, key) {
+                path.len()
+            } else {
+                continue;
+            };
+            if best.is_none_or(|(n, _)| score > n) {
+                best = Some((score, (i + 1, j + 1)));
+            }
+        }
+    }
+    best.map(|(_, at)| at)
 }
 
 fn is_blank(l: &str) -> bool {
@@ -159,5 +206,24 @@ mod tests {
             "p.0.count"
         );
         assert_eq!(key_path_at(TEXT, 9, 16), "scenarios.0.structure");
+        assert_eq!(key_path_at(TEXT, 7, 10), "scenarios");
+        assert_eq!(key_path_at(TEXT, 5, 10), "cohorts.tsp2.model");
+    }
+
+    #[test]
+    fn paths_are_found_in_the_text() {
+        let same = |p: String| p;
+        assert_eq!(locate(TEXT, "cohorts.tsp2.mass", same), Some((4, 5)));
+        assert_eq!(
+            locate(TEXT, "cohorts.tsp2.model.smd.mas", same),
+            Some((6, 33))
+        );
+        // A key that is not written: its deepest written parent.
+        assert_eq!(locate(TEXT, "cohorts.tsp2.speed", same), Some((3, 3)));
+        assert_eq!(locate(TEXT, "scenarios.1.structure", same), Some((11, 5)));
+        assert_eq!(locate(TEXT, "monte_carlo.samples", same), None);
+        assert_eq!(locate(TEXT, "scenarios.1", same), Some((10, 5)));
+        let named = |p: String| p.replace("scenarios.1", "scenarios.b");
+        assert_eq!(locate(TEXT, "scenarios.b.structure", named), Some((11, 5)));
     }
 }

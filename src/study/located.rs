@@ -118,3 +118,183 @@ pub fn plain_types(message: &str) -> String {
         .replace("expected u64", "expected a whole number (0 or more)")
         .replace("expected f64", "expected a number")
 }
+
+/// What the YAML reader found wrong, in stride's words: the message, a help line, and for a
+/// missing key its name (the error then concerns that key of the enclosing mapping).
+pub struct YamlProblem {
+    /// What is wrong.
+    pub message: String,
+    /// How to fix it, if we can say.
+    pub help: Option<String>,
+    /// The key that is missing, for a "missing key" error.
+    pub missing: Option<&'static str>,
+}
+
+/// Translate a serde-saphyr error into stride's wording: no Rust type names, no option names
+/// of the library, and a hint where one helps.
+pub fn yaml_problem(e: &serde_saphyr::Error) -> YamlProblem {
+    use serde_saphyr::{Error as E, MessageFormatter};
+    let plain = |message: String, help: Option<&str>| YamlProblem {
+        message,
+        help: help.map(str::to_string),
+        missing: None,
+    };
+    let too_complex = "the file is too large or too complex for a study";
+    match e.without_snippet() {
+        E::DuplicateMappingKey { key, .. } => plain(
+            match key {
+                Some(k) => format!("`{k}` is written twice in the same mapping"),
+                None => "a key is written twice in the same mapping".into(),
+            },
+            Some("keep one of them: each key appears once in its mapping"),
+        ),
+        E::SerdeMissingField { field, .. } => YamlProblem {
+            missing: Some(field),
+            ..plain(
+                format!("missing key `{field}`"),
+                Some("add it; docs/study-format.md and `stride schema` list the keys"),
+            )
+        },
+        E::SerdeUnknownField {
+            field, expected, ..
+        } => plain(
+            format!("unknown field `{field}`{}", expected_list(expected)),
+            Some("check the spelling; docs/study-format.md and `stride schema` list every key"),
+        ),
+        E::SerdeUnknownVariant {
+            variant, expected, ..
+        } => plain(
+            format!("unknown name `{variant}`{}", expected_list(expected)),
+            Some("check the spelling; docs/study-format.md lists the accepted names"),
+        ),
+        E::SerdeInvalidType {
+            unexpected,
+            expected,
+            ..
+        } => plain(
+            format!(
+                "found {}, expected {}",
+                plain_found(unexpected),
+                plain_expected(expected)
+            ),
+            None,
+        ),
+        E::SerdeInvalidValue {
+            unexpected,
+            expected,
+            ..
+        } => plain(
+            format!(
+                "{} is not allowed here: expected {}",
+                plain_found(unexpected),
+                plain_expected(expected)
+            ),
+            None,
+        ),
+        E::SerdeInvalidLength { len, expected, .. } => plain(
+            format!("found {len} entries, expected {}", plain_expected(expected)),
+            None,
+        ),
+        E::Eof { .. } => plain(
+            "the file ends in the middle of a value".into(),
+            Some("close every open bracket and quote"),
+        ),
+        E::UnknownAnchor { .. } => plain(
+            "this alias (`*name`) refers to no anchor (`&name`) written before it".into(),
+            None,
+        ),
+        E::AliasReplayCounterOverflow { .. }
+        | E::AliasReplayLimitExceeded { .. }
+        | E::AliasExpansionLimitExceeded { .. }
+        | E::AliasReplayStackDepthExceeded { .. } => plain(
+            format!("{too_complex}: its aliases (`*name`) expand too far"),
+            Some("write the values out, or use fewer nested aliases"),
+        ),
+        E::Budget { .. } => plain(
+            format!("{too_complex}: it is nested too deeply or too long"),
+            Some("a study nests a few levels deep; check for unclosed brackets"),
+        ),
+        E::MultipleDocuments { .. } => plain(
+            "the file holds more than one YAML document (`---`)".into(),
+            Some("keep one study per file"),
+        ),
+        E::NonFiniteFloat { value, .. } => plain(format!("`{value}` is not a finite number"), None),
+        E::QuotingRequired { value, .. } => {
+            plain(format!("the value `{value}` must be quoted"), None)
+        }
+        E::InvalidScalar { ty, .. } => plain(format!("this is not {}", plain_expected(ty)), None),
+        E::InvalidUtf8Input => plain("the file is not UTF-8 text".into(), None),
+        E::NullIntoString { .. } => plain("a value is missing here".into(), None),
+        E::Unexpected { expected, .. } => {
+            plain(format!("expected {}", plain_expected(expected)), None)
+        }
+        E::ExternallyTaggedEnumExpectedScalarOrMapping { .. }
+        | E::ExpectedMappingEndAfterEnumVariantValue { .. } => plain(
+            "expected a name or a mapping with one key (e.g. `{ sine: { … } }`)".into(),
+            None,
+        ),
+        E::Message { msg, .. } if msg.starts_with("data did not match any variant") => plain(
+            "this value has none of the forms this key accepts".into(),
+            Some("docs/study-format.md and `stride schema` show what each key takes"),
+        ),
+        E::Message { msg, .. } => plain(plain_types(msg), None),
+        other => {
+            let text = serde_saphyr::UserMessageFormatter.format_message(other);
+            let first = text.lines().next().unwrap_or("invalid study file");
+            plain(
+                plain_types(first.split(" at line ").next().unwrap_or(first)),
+                None,
+            )
+        }
+    }
+}
+
+/// `, expected one of `a`, `b`` for a list of names, or nothing.
+fn expected_list(names: &[&str]) -> String {
+    match names {
+        [] => String::new(),
+        [one] => format!(", expected `{one}`"),
+        _ => {
+            let quoted: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+            format!(", expected one of {}", quoted.join(", "))
+        }
+    }
+}
+
+/// serde's description of what it expected, in words for YAML writers.
+fn plain_expected(expected: &str) -> String {
+    let e = expected.trim();
+    if e.starts_with("struct ") || e == "a map" || e == "map" {
+        return "a mapping (`key: value` lines or `{ key: value }`)".into();
+    }
+    if e.starts_with("tuple") || e == "a sequence" || e == "sequence" {
+        return "a list (`[a, b]` or `- a` lines)".into();
+    }
+    match e {
+        "f64" | "f32" | "floating point" => "a number".into(),
+        "string scalar" => "a text value".into(),
+        "mapping start" => "a mapping (`key: value` lines or `{ key: value }`)".into(),
+        "sequence start" => "a list (`[a, b]` or `- a` lines)".into(),
+        "u32" | "u64" | "usize" | "u8" | "u16" => "a whole number (0 or more)".into(),
+        "i32" | "i64" | "isize" => "a whole number".into(),
+        "bool" | "a boolean" => "`true` or `false`".into(),
+        "string" | "a string" | "char" => "a text value".into(),
+        "variant identifier" | "field identifier" | "enum" => "a name".into(),
+        _ => plain_types(e),
+    }
+}
+
+/// serde's description of what it found.
+fn plain_found(unexpected: &str) -> String {
+    let u = unexpected.trim();
+    match u {
+        "sequence" => "a list".into(),
+        "map" => "a mapping".into(),
+        "unit value" | "unit" | "null" => "an empty value".into(),
+        _ => u
+            .replacen("floating point", "the number", 1)
+            .replacen("integer", "the number", 1)
+            .replacen("string", "the text", 1)
+            .replacen("boolean", "the value", 1),
+    }
+}

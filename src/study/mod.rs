@@ -179,7 +179,13 @@ impl Study {
     }
 
     /// Parse and validate study text (`path` names it in errors and anchors relative files).
+    /// Every refusal names a line, a column and a key path of the study (or of the file it
+    /// concerns, such as a cases CSV).
     pub fn from_text(path: &Path, text: String) -> Result<Study, StudyError> {
+        Study::parse_and_check(path, text.clone()).map_err(|e| locate_error(path, &text, e))
+    }
+
+    fn parse_and_check(path: &Path, text: String) -> Result<Study, StudyError> {
         let start = std::time::Instant::now();
         // Parse: syntax, types, unknown keys and unknown names fail here, located.
         let mut spec: StudySpec =
@@ -700,43 +706,100 @@ fn pick_choice(rng: &mut ChaCha8Rng, n: usize, weights: Option<&[f64]>) -> usize
 /// `scenarios.<i>.…` with the scenario's name for its index, as every later error names it
 /// (the key path of a parse error comes from the text, where list items are indices).
 fn named_scenario(text: &str, key: String) -> String {
+    if !key.starts_with("scenarios.") {
+        return key;
+    }
+    name_scenarios(&scenario_names(text), key)
+}
+
+/// The `name` of each scenario of the study text, where it has one.
+fn scenario_names(text: &str) -> Vec<Option<String>> {
+    let Ok(doc) = serde_saphyr::from_str::<serde_json::Value>(text) else {
+        return Vec::new();
+    };
+    doc["scenarios"].as_array().map_or_else(Vec::new, |list| {
+        list.iter()
+            .map(|s| s["name"].as_str().map(str::to_string))
+            .collect()
+    })
+}
+
+/// `key` with `scenarios.<i>` written `scenarios.<name>`, given the scenarios' `names`.
+fn name_scenarios(names: &[Option<String>], key: String) -> String {
     let mut parts = key.splitn(3, '.');
     let (Some("scenarios"), Some(Ok(i))) = (parts.next(), parts.next().map(str::parse::<usize>))
     else {
         return key;
     };
     let rest = parts.next();
-    let Ok(doc) = serde_saphyr::from_str::<serde_json::Value>(text) else {
-        return key;
-    };
-    match (doc["scenarios"][i]["name"].as_str(), rest) {
+    match (names.get(i).and_then(Option::as_deref), rest) {
         (Some(name), Some(rest)) => format!("scenarios.{name}.{rest}"),
         (Some(name), None) => format!("scenarios.{name}"),
         (None, _) => key,
     }
 }
 
+/// The key path of an error outside any key (an empty file, a stray character at the top).
+pub const TOP_LEVEL: &str = "(top level)";
+
+/// `e` with what it lacks filled in from the study text: the line and column of its key
+/// path, or the key path at its line and column. An error about a key that is not written
+/// (a default) points at its deepest written parent, or at the top of the file.
+fn locate_error(path: &Path, text: &str, mut e: StudyError) -> StudyError {
+    if e.file != path {
+        return e;
+    }
+    if e.key.is_empty() && e.loc.line > 0 {
+        e.key = named_scenario(
+            text,
+            keypath::key_path_at(text, e.loc.line as usize, e.loc.column as usize),
+        );
+    }
+    if e.key.is_empty() {
+        e.key = TOP_LEVEL.into();
+    }
+    if e.loc.line == 0 && e.key != TOP_LEVEL {
+        let names = scenario_names(text);
+        let at = keypath::locate(text, &e.key, |p| name_scenarios(&names, p));
+        let (line, column) = at.unwrap_or((1, 1));
+        e.loc = Loc {
+            line: line as u32,
+            column: column as u32,
+        };
+        e = e.with_source(text);
+    }
+    e
+}
+
+/// A YAML or type error of the study file, in stride's words, at its line and column and key
+/// path (a missing key is the key path of its mapping plus its name).
 fn parse_error(path: &Path, text: &str, e: &serde_saphyr::Error) -> StudyError {
     let loc = e.location().map(Loc::from).unwrap_or_default();
     let raw = e.without_snippet().to_string();
-    let first = raw.lines().next().unwrap_or("invalid study file");
-    let message = first.split(" at line ").next().unwrap_or(first);
-    let message = located::plain_types(message);
+    let problem = located::yaml_problem(e);
     let mut key = named_scenario(
         text,
         keypath::key_path_at(text, loc.line as usize, loc.column as usize),
     );
+    if let Some(field) = problem.missing
+        && !key.ends_with(field)
+    {
+        key = if key.is_empty() {
+            field.to_string()
+        } else {
+            format!("{key}.{field}")
+        };
+    }
     // A DLF law written as a plain name (`dlf: young-2001`) is the key `dlf.law`.
-    if key.ends_with(".dlf") && message.starts_with("unknown name") {
+    if key.ends_with(".dlf") && problem.message.starts_with("unknown name") {
         key.push_str(".law");
     }
-    let mut err = StudyError::new(path, loc, key, message).with_source(text);
-    if raw.contains("unknown field") {
-        err =
-            err.help("check the spelling; docs/study-format.md and `stride schema` list every key");
-    } else if raw.contains("expected u32") || raw.contains("invalid u32") {
+    let mut err = StudyError::new(path, loc, key, problem.message).with_source(text);
+    if raw.contains("expected u32") || raw.contains("invalid u32") {
         err = err
             .help("this key takes a whole number (e.g. 4), or a grid or choice of whole numbers");
+    } else if let Some(h) = problem.help {
+        err = err.help(h);
     }
     err
 }

@@ -15,6 +15,7 @@ mod bipedal_surface;
 mod cli_errors;
 mod direction;
 mod expressions;
+mod fuzz;
 mod interop;
 mod linear_crossings;
 mod linear_crowd;
