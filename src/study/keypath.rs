@@ -53,6 +53,25 @@ pub fn key_path_at(text: &str, line: usize, column: usize) -> String {
     keys.join(".")
 }
 
+/// The key path of the mapping that starts at `line`:`column`: where a mapping's first key
+/// is written, its parent's path (a missing key is reported at the start of its mapping).
+pub fn mapping_path_at(text: &str, line: usize, column: usize) -> String {
+    let path = key_path_at(text, line, column);
+    let rest: String = text
+        .lines()
+        .nth(line.saturating_sub(1))
+        .unwrap_or("")
+        .chars()
+        .skip(column.saturating_sub(1))
+        .collect();
+    if key_at(rest.trim_start_matches("- ")).is_some() {
+        path.rsplit_once('.')
+            .map_or(String::new(), |(parent, _)| parent.to_string())
+    } else {
+        path
+    }
+}
+
 /// Where the key path `key` is written in `text`: the line and column (1-based) of its key,
 /// or of the deepest enclosing key that is written (a default or a missing key is located at
 /// its mapping). `rename` maps a path read from the text to the naming `key` uses (e.g.
@@ -208,6 +227,14 @@ mod tests {
         assert_eq!(key_path_at(TEXT, 9, 16), "scenarios.0.structure");
         assert_eq!(key_path_at(TEXT, 7, 10), "scenarios");
         assert_eq!(key_path_at(TEXT, 5, 10), "cohorts.tsp2.model");
+    }
+
+    #[test]
+    fn the_mapping_at_its_first_key() {
+        assert_eq!(mapping_path_at(TEXT, 1, 1), "");
+        assert_eq!(mapping_path_at(TEXT, 4, 5), "cohorts.tsp2");
+        assert_eq!(mapping_path_at(TEXT, 8, 5), "scenarios.0");
+        assert_eq!(mapping_path_at(TEXT, 6, 12), "cohorts.tsp2.model.smd");
     }
 
     #[test]

@@ -777,19 +777,15 @@ fn parse_error(path: &Path, text: &str, e: &serde_saphyr::Error) -> StudyError {
     let loc = e.location().map(Loc::from).unwrap_or_default();
     let raw = e.without_snippet().to_string();
     let problem = located::yaml_problem(e);
-    let mut key = named_scenario(
-        text,
-        keypath::key_path_at(text, loc.line as usize, loc.column as usize),
-    );
-    if let Some(field) = problem.missing
-        && !key.ends_with(field)
-    {
-        key = if key.is_empty() {
-            field.to_string()
-        } else {
-            format!("{key}.{field}")
-        };
-    }
+    let (line, column) = (loc.line as usize, loc.column as usize);
+    let mut key = match problem.missing {
+        Some(field) => match keypath::mapping_path_at(text, line, column) {
+            m if m.is_empty() => field.to_string(),
+            m => format!("{m}.{field}"),
+        },
+        None => keypath::key_path_at(text, line, column),
+    };
+    key = named_scenario(text, key);
     // A DLF law written as a plain name (`dlf: young-2001`) is the key `dlf.law`.
     if key.ends_with(".dlf") && problem.message.starts_with("unknown name") {
         key.push_str(".law");

@@ -493,3 +493,24 @@ fn merge_names_an_overlap_in_order() {
         "{stderr}"
     );
 }
+
+/// Item 13 of issue 10: the YAML reader's refusals in stride's words, located, with the key
+/// path (a missing key: its mapping's path and its name).
+#[test]
+fn yaml_refusals_in_strides_words() {
+    let twice = format!("{BASE}seed: 2\n");
+    assert_located(&twice, "twice.yaml", 21, "seed", "`seed` is written twice");
+    let o = validate(&twice, "twice.yaml");
+    assert!(!o.stderr.contains("DuplicateKeyPolicy"), "{}", o.stderr);
+    let no_structure = BASE.replacen("    structure: bridge\n", "", 1);
+    assert_located(
+        &no_structure,
+        "no-structure.yaml",
+        18,
+        "scenarios.cross.structure",
+        "missing key `structure`",
+    );
+    let no_name = BASE.replacen("study: t\n", "", 1);
+    assert_located(&no_name, "no-name.yaml", 1, "study", "missing key `study`");
+    assert_located("[\n", "bracket.yaml", 1, "(top level)", "unclosed bracket");
+}
