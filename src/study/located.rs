@@ -223,12 +223,17 @@ pub fn yaml_problem(e: &serde_saphyr::Error) -> YamlProblem {
             plain(format!("the value `{value}` must be quoted"), None)
         }
         E::InvalidScalar { ty, .. } => plain(format!("this is not {}", plain_expected(ty)), None),
+        E::TaggedStructFieldName { tag, .. } => plain(
+            format!("the key carries the YAML tag `{tag}`, which a study does not use"),
+            Some("remove the `!…` before the key"),
+        ),
         E::InvalidUtf8Input => plain("the file is not UTF-8 text".into(), None),
         E::NullIntoString { .. } => plain("a value is missing here".into(), None),
         E::Unexpected { expected, .. } => {
             plain(format!("expected {}", plain_expected(expected)), None)
         }
         E::ExternallyTaggedEnumExpectedScalarOrMapping { .. }
+        | E::ExpectedStringKeyForExternallyTaggedEnum { .. }
         | E::ExpectedMappingEndAfterEnumVariantValue { .. } => plain(
             "expected a name or a mapping with one key (e.g. `{ sine: { … } }`)".into(),
             None,
@@ -279,7 +284,7 @@ fn plain_expected(expected: &str) -> String {
         "i32" | "i64" | "isize" => "a whole number".into(),
         "bool" | "a boolean" => "`true` or `false`".into(),
         "string" | "a string" | "char" => "a text value".into(),
-        "variant identifier" | "field identifier" | "enum" => "a name".into(),
+        "variant identifier" | "field identifier" | "enum" | "enum variant" => "a name".into(),
         _ => plain_types(e),
     }
 }

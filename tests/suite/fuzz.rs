@@ -13,8 +13,17 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
 use stride::study::Study;
 
-/// Mutants per run: a few seconds in the dev profile.
+/// Mutants per run: a few seconds in the dev profile. `STRIDE_FUZZ_MUTANTS` and
+/// `STRIDE_FUZZ_SEED` run longer or other series by hand.
 const MUTANTS: usize = 2000;
+const SEED: u64 = 0x5eed_0010;
+
+fn from_env<T: std::str::FromStr>(name: &str, default: T) -> T {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
 
 /// splitmix64: seeded, no dependency, the same mutants on every machine.
 struct Rng(u64);
@@ -229,11 +238,12 @@ fn kind(message: &str) -> String {
 fn mutated_studies_never_panic_and_every_refusal_is_located() {
     let files = study_files();
     assert!(files.len() >= 5, "{files:?}");
-    let mut rng = Rng(0x5eed_0010);
+    let mutants = from_env("STRIDE_FUZZ_MUTANTS", MUTANTS);
+    let mut rng = Rng(from_env("STRIDE_FUZZ_SEED", SEED));
     let mut kinds: BTreeMap<String, usize> = BTreeMap::new();
     let (mut accepted, mut failures) = (0usize, Vec::new());
     let mut broken: BTreeMap<&str, usize> = BTreeMap::new();
-    for n in 0..MUTANTS {
+    for n in 0..mutants {
         let path = &files[n % files.len()];
         let text = mutate(&std::fs::read_to_string(path).unwrap(), &mut rng);
         let loaded = catch_unwind(AssertUnwindSafe(|| Study::from_text(path, text.clone())));
@@ -278,7 +288,7 @@ fn mutated_studies_never_panic_and_every_refusal_is_located() {
     }
     let refused: usize = kinds.values().sum();
     println!(
-        "{MUTANTS} mutants of {} studies: {accepted} accepted, {refused} refused",
+        "{mutants} mutants of {} studies: {accepted} accepted, {refused} refused",
         files.len()
     );
     for (k, c) in &kinds {
@@ -287,7 +297,7 @@ fn mutated_studies_never_panic_and_every_refusal_is_located() {
     println!("broken promises: {broken:?}");
     assert!(
         failures.is_empty(),
-        "{} of {MUTANTS} mutants broke the promise; the first:\n{}",
+        "{} of {mutants} mutants broke the promise; the first:\n{}",
         failures.len(),
         failures
             .iter()
