@@ -14,6 +14,8 @@ mod bipedal_rigid;
 mod bipedal_surface;
 mod cli_errors;
 mod direction;
+mod expressions;
+mod fuzz;
 mod hostile_inputs;
 mod integrity;
 mod interop;
