@@ -1,6 +1,7 @@
 //! Outputs: Parquet tables (zstd, provenance in the footer key-value metadata), the manifest,
 //! and reading them back for `stride check` and `stride merge`.
 
+pub mod stream;
 pub(crate) mod summary;
 pub mod table;
 
@@ -58,7 +59,18 @@ pub fn write_parquet(
     }
     let tmp = tmp_name(path);
     let file = fs::File::create(&tmp)?;
-    let props = WriterProperties::builder()
+    let batch = table.to_batch();
+    let mut w = ArrowWriter::try_new(file, batch.schema(), Some(properties(prov, extra)))
+        .map_err(io::Error::other)?;
+    w.write(&batch).map_err(io::Error::other)?;
+    w.close().map_err(io::Error::other)?;
+    fs::rename(&tmp, path)
+}
+
+/// How every output part is written: zstd, [`ROW_GROUP_ROWS`] rows a group, the provenance and
+/// `extra` in the footer.
+fn properties(prov: &Provenance, extra: &[(&str, String)]) -> WriterProperties {
+    WriterProperties::builder()
         .set_compression(Compression::ZSTD(ZstdLevel::default()))
         .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
         .set_key_value_metadata(Some(
@@ -72,13 +84,7 @@ pub fn write_parquet(
                 .collect(),
         ))
         .set_created_by(format!("stride {}", prov.version))
-        .build();
-    let batch = table.to_batch();
-    let mut w =
-        ArrowWriter::try_new(file, batch.schema(), Some(props)).map_err(io::Error::other)?;
-    w.write(&batch).map_err(io::Error::other)?;
-    w.close().map_err(io::Error::other)?;
-    fs::rename(&tmp, path)
+        .build()
 }
 
 fn tmp_name(path: &Path) -> PathBuf {

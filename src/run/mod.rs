@@ -156,7 +156,7 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
     let prov = provenance(study);
     let runs_schema = pipeline::runs_schema(study);
     let peds_schema = pipeline::pedestrians_schema();
-    let series_schema = pipeline::series_schema();
+    let series_dir = dir.join("series");
     let mut counters = crate::solver::Counters::default();
     let mut stages = work::Stages {
         load_s: study.load_s,
@@ -167,7 +167,7 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
             (a..b)
                 .into_par_iter()
                 .map(|i| {
-                    let r = pipeline::execute(study, &study.plan(i), opts.series);
+                    let r = pipeline::execute(study, &study.plan(i), opts.series, &series_dir);
                     progress.tick();
                     r
                 })
@@ -175,7 +175,7 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
         });
         let mut runs = Table::with_schema(&runs_schema);
         let mut peds = Table::with_schema(&peds_schema);
-        let mut series = Table::with_schema(&series_schema);
+        let mut series = Vec::new();
         let mut part_counters = crate::solver::Counters::default();
         for r in results {
             failed += u64::from(!r.ok);
@@ -183,15 +183,12 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
             stages.add(&r.stages);
             runs.push(r.run);
             r.pedestrians.into_iter().for_each(|p| peds.push(p));
-            r.series.into_iter().for_each(|s| series.push(s));
+            series.push(r.series);
         }
         counters.add(&part_counters);
         let mut lap = work::Lap::start();
         let name = output::part_name(a);
-        if !series.is_empty() {
-            output::write_parquet(&dir.join("series").join(&name), &series, &prov, &[])
-                .map_err(io)?;
-        }
+        output::stream::write_series_part(&series_dir.join(&name), series, &prov).map_err(io)?;
         output::write_parquet(&dir.join("pedestrians").join(&name), &peds, &prov, &[])
             .map_err(io)?;
         let footer = [(work::FOOTER_KEY, work::footer_value(&part_counters))];

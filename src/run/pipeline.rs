@@ -4,6 +4,7 @@
 use super::work::{Lap, Stages};
 use crate::metrics::gait::pedestrian_metrics;
 use crate::metrics::structural::{PointMetrics, UkNaFactors, response_metrics};
+use crate::output::stream::{SeriesWriter, SpilledSeries};
 use crate::output::{ColumnType, Row, Schema, Value};
 use crate::pedestrian::bipedal::Dof;
 use crate::pedestrian::linear::{Body, LinearPedestrian};
@@ -11,11 +12,13 @@ use crate::solver::bipedal::{
     self, BipedalPedestrian, DEFAULT_TRANSIENT_S, EventKind, GaitEvent, GaitResponse, GaitSettings,
 };
 use crate::solver::modal::{self, PedestrianResponse, SolverSettings};
-use crate::solver::response::{Counters, GaitStatus, Response, Series};
+use crate::solver::response::{Counters, GaitStatus, Response, SeriesSink};
 use crate::structure::Surface;
 use crate::study::build;
 use crate::study::spec::{ModelSpec, ScenarioSpec};
 use crate::study::{RunPlan, Study};
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
 
 /// The rows one run contributes to each table.
 #[derive(Debug)]
@@ -26,8 +29,9 @@ pub struct RunResult {
     pub run: Row,
     /// Its rows in `pedestrians/`.
     pub pedestrians: Vec<Row>,
-    /// Its rows in `series/` (empty unless recorded).
-    pub series: Vec<Row>,
+    /// Its time series, spilled to disk for its chunk's `series/` part (None unless recorded
+    /// and solved).
+    pub series: std::io::Result<Option<SpilledSeries>>,
     /// What the solver did (zero for a run that failed before solving).
     pub counters: Counters,
     /// Time of the per-run stages: build, solve, metrics, rows.
@@ -39,7 +43,8 @@ struct Solved {
     members: Vec<build::Member>,
     metrics: Row,
     pedestrians: Vec<Row>,
-    series: Option<Series>,
+    /// Touch-downs and toe-offs (bipedal runs), marked in the series.
+    events: Vec<GaitEvent>,
     counters: Counters,
 }
 
@@ -64,17 +69,34 @@ fn identity(study: &Study, plan: &RunPlan) -> Row {
     row
 }
 
-/// Solve one run; never panics on bad values drawn at run time.
-pub fn execute(study: &Study, plan: &RunPlan, series: bool) -> RunResult {
+/// The runner's [`SeriesWriter`] is where a solve streams its series.
+impl SeriesSink for SeriesWriter {
+    fn channels(&mut self, names: Vec<String>) {
+        self.begin(names);
+    }
+
+    fn sample(&mut self, t_s: f64, values: &[f64]) {
+        self.push(t_s, values);
+    }
+}
+
+/// Solve one run, its time series (when `series` or its scenario's `record` asks) streamed
+/// to a temporary file in `spill`; never panics on bad values drawn at run time.
+pub fn execute(study: &Study, plan: &RunPlan, series: bool, spill: &Path) -> RunResult {
     let mut stages = Stages::default();
     let mut lap = Lap::start();
     let mut run = identity(study, plan);
     let scenario = &study.spec.scenarios[plan.scenario];
+    let mut writer = (series || scenario.record).then(|| {
+        let id = plan.id_hex();
+        let every = study.spec.solver.series_every.0;
+        SeriesWriter::new(spill.join(format!("run-{id}.tmp")), id, every)
+    });
     let solved = solve(
         study,
         plan,
         scenario,
-        series || scenario.record,
+        writer.as_mut().map(|w| w as &mut dyn SeriesSink),
         (&mut lap, &mut stages),
     );
     let result = match solved {
@@ -105,10 +127,12 @@ pub fn execute(study: &Study, plan: &RunPlan, series: bool) -> RunResult {
                     row
                 })
                 .collect();
-            let series = s
-                .series
-                .map(|s| series_rows(&plan.id_hex(), &s))
-                .unwrap_or_default();
+            let series = writer.map(SeriesWriter::finish).transpose().map(|spilled| {
+                spilled.flatten().map(|mut sp| {
+                    mark_events(&mut sp, &s.events);
+                    sp
+                })
+            });
             RunResult {
                 ok: true,
                 run,
@@ -119,13 +143,16 @@ pub fn execute(study: &Study, plan: &RunPlan, series: bool) -> RunResult {
             }
         }
         Err(e) => {
+            if let Some(w) = writer {
+                w.discard();
+            }
             run.push(("status".into(), Value::Str("failed".into())));
             run.push(("error".into(), Value::Str(e)));
             RunResult {
                 ok: false,
                 run,
                 pedestrians: vec![],
-                series: vec![],
+                series: Ok(None),
                 counters: Counters::default(),
                 stages: Stages::default(),
             }
@@ -133,36 +160,6 @@ pub fn execute(study: &Study, plan: &RunPlan, series: bool) -> RunResult {
     };
     lap.lap(&mut stages.rows_s);
     RunResult { stages, ..result }
-}
-
-/// Long (tidy) form: one row per run, channel and sample; pivot on `channel` for a wide table.
-fn series_rows(run_id: &str, s: &Series) -> Vec<Row> {
-    s.channels
-        .iter()
-        .flat_map(|(name, v)| {
-            s.t_s.iter().zip(v).map(move |(t, x)| {
-                vec![
-                    ("run_id".into(), Value::Str(run_id.into())),
-                    ("channel".into(), Value::Str(name.clone())),
-                    ("t".into(), Value::F64(*t)),
-                    ("value".into(), Value::F64(*x)),
-                ]
-            })
-        })
-        .collect()
-}
-
-/// Columns of `series/` parts.
-pub fn series_schema() -> Schema {
-    [
-        ("run_id", ColumnType::Str),
-        ("channel", ColumnType::Str),
-        ("t", ColumnType::F64),
-        ("value", ColumnType::F64),
-    ]
-    .into_iter()
-    .map(|(n, t)| (n.to_string(), t))
-    .collect()
 }
 
 /// Columns of `pedestrians/` parts (MF/SMD and bipedal rows fill different ones).
@@ -265,7 +262,7 @@ fn solve(
     study: &Study,
     plan: &RunPlan,
     scenario: &ScenarioSpec,
-    record: bool,
+    sink: Option<&mut dyn SeriesSink>,
     (lap, stages): (&mut Lap, &mut Stages),
 ) -> Result<Solved, String> {
     let picks = &plan.picks;
@@ -285,7 +282,7 @@ fn solve(
             members,
             metrics: structure_metrics(&structure.points, &at_rest, uk.as_ref()),
             pedestrians: Vec::new(),
-            series: None,
+            events: Vec::new(),
             counters: Counters::default(),
         });
     }
@@ -296,7 +293,7 @@ fn solve(
     let first = &study.spec.cohorts[&scenario.pedestrians[0].cohort.value];
     let mut metrics = Row::new();
     let counters;
-    let (structure_row, pedestrians, series) = if matches!(first.model.value, ModelSpec::Bipedal(_))
+    let (structure_row, pedestrians, events) = if matches!(first.model.value, ModelSpec::Bipedal(_))
     {
         let (pedestrians, warnings) = build::bipedal_pedestrians(study, scenario, &members)?;
         for w in &warnings {
@@ -314,12 +311,11 @@ fn solve(
                 .transient
                 .as_ref()
                 .map_or(DEFAULT_TRANSIENT_S, |t| t.get(picks)),
-            record_series: record,
             ..GaitSettings::default()
         };
         lap.lap(&mut stages.build_s);
-        let response =
-            bipedal::simulate(&surface, &pedestrians, &settings).map_err(|e| e.to_string())?;
+        let response = bipedal::simulate_into(&surface, &pedestrians, &settings, sink)
+            .map_err(|e| e.to_string())?;
         lap.lap(&mut stages.solve_s);
         counters = response.counters;
         let rows = bipedal_rows(&pedestrians, &response);
@@ -328,12 +324,7 @@ fn solve(
             .iter()
             .flat_map(|o| o.events.iter().copied())
             .collect();
-        let (structure_row, series) = respond(response, &surface, uk.as_ref())?;
-        let series = series.map(|mut s| {
-            append_events(&mut s, &events);
-            s
-        });
-        (structure_row, rows, series)
+        (respond(&response, &surface, uk.as_ref())?, rows, events)
     } else {
         let Surface::Modal(structure) = &surface else {
             return Err("moving-force and SMD pedestrians need a modal structure".into());
@@ -347,16 +338,15 @@ fn solve(
             integrator: build::modal_integrator(integrator)?,
             tail_s,
             duration_s,
-            record_series: record,
+            record_series: false,
         };
         lap.lap(&mut stages.build_s);
-        let response =
-            modal::solve(structure, &pedestrians, &settings).map_err(|e| e.to_string())?;
+        let response = modal::solve_into(structure, &pedestrians, &settings, sink)
+            .map_err(|e| e.to_string())?;
         lap.lap(&mut stages.solve_s);
         counters = response.counters;
         let rows = linear_rows(&pedestrians, &response.pedestrians);
-        let (structure_row, series) = respond(response, &surface, uk.as_ref())?;
-        (structure_row, rows, series)
+        (respond(&response, &surface, uk.as_ref())?, rows, Vec::new())
     };
     metrics.extend(structure_row);
     lap.lap(&mut stages.metrics_s);
@@ -364,25 +354,24 @@ fn solve(
         members,
         metrics,
         pedestrians,
-        series,
+        events,
         counters,
     })
 }
 
 /// The structure metrics of a response on a modal structure (none on rigid ground or a
-/// prescribed surface) and its series: one path for both solvers.
+/// prescribed surface): one path for both solvers.
 fn respond<P>(
-    response: Response<P>,
+    response: &Response<P>,
     surface: &Surface,
     uk: Option<&UkNaFactors>,
-) -> Result<(Row, Option<Series>), String> {
-    let row = match surface {
+) -> Result<Row, String> {
+    Ok(match surface {
         Surface::Modal(structure) => {
-            structure_metrics(&structure.points, &response_metrics(&response)?, uk)
+            structure_metrics(&structure.points, &response_metrics(response)?, uk)
         }
         _ => Row::new(),
-    };
-    Ok((row, response.series))
+    })
 }
 
 /// `pedestrians/` columns of MF/SMD groups: model, mass, pacing, speed, DLF1, the SMD body and
@@ -484,28 +473,31 @@ fn status_name(s: &GaitStatus) -> &'static str {
     }
 }
 
-/// Mark touch-downs and toe-offs in the series as 0/1 channels per pedestrian and foot event,
-/// so the long table keeps one row per sample.
-fn append_events(s: &mut Series, events: &[GaitEvent]) {
-    let Some(dt) = s.t_s.get(1).map(|t1| t1 - s.t_s[0]) else {
+/// Mark touch-downs and toe-offs in the series as 0/1 channels per pedestrian and foot event
+/// (`p{i}_td`, `p{i}_to`), each at the kept sample nearest to it, so the long table keeps one
+/// row per sample.
+fn mark_events(s: &mut SpilledSeries, events: &[GaitEvent]) {
+    let Some((t0, t1)) = s.first_times() else {
         return;
     };
-    let n = s.t_s.len();
-    let mut channels: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
+    let dt = t1 - t0;
+    let mut channels: BTreeMap<String, BTreeSet<usize>> = BTreeMap::new();
     for e in events {
         let kind = match e.kind {
             EventKind::TouchDown => "td",
             EventKind::ToeOff => "to",
         };
-        let ch = channels
+        let marks = channels
             .entry(format!("p{}_{kind}", e.pedestrian))
-            .or_insert_with(|| vec![0.0; n]);
-        let i = ((e.t_s - s.t_s[0]) / dt).round() as usize;
-        if i < n {
-            ch[i] = 1.0;
+            .or_default();
+        let i = ((e.t_s - t0) / dt).round() as usize;
+        if i < s.samples() {
+            marks.insert(i);
         }
     }
-    s.channels.extend(channels);
+    for (name, at) in channels {
+        s.mark(name, at);
+    }
 }
 
 /// `a_max_<point>`, `a_rms_<point>`, `a_rms_1s_max_<point>`, `comfort_<point>` and, with UK

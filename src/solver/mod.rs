@@ -9,4 +9,4 @@ pub mod modal;
 pub mod response;
 
 pub use error::SolverError;
-pub use response::{Counters, GaitStatus, PointResponse, Response, Series, StepRecord};
+pub use response::{Counters, GaitStatus, PointResponse, Response, Series, SeriesSink, StepRecord};

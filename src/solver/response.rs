@@ -14,6 +14,29 @@ pub struct Series {
     pub channels: Vec<(String, Vec<f64>)>,
 }
 
+/// Where a solve puts its time histories, sample by sample as it goes, so a long run need not
+/// keep them whole: [`Series`] keeps them in memory; the runner streams them to disk.
+pub trait SeriesSink {
+    /// The channel names (with unit suffix, e.g. `a_midspan_mps2`), in the order of every
+    /// later sample's values; called once, before the first sample.
+    fn channels(&mut self, names: Vec<String>);
+    /// One sample at `t_s`: one value per channel.
+    fn sample(&mut self, t_s: f64, values: &[f64]);
+}
+
+impl SeriesSink for Series {
+    fn channels(&mut self, names: Vec<String>) {
+        self.channels = names.into_iter().map(|n| (n, Vec::new())).collect();
+    }
+
+    fn sample(&mut self, t_s: f64, values: &[f64]) {
+        self.t_s.push(t_s);
+        for ((_, c), v) in self.channels.iter_mut().zip(values) {
+            c.push(*v);
+        }
+    }
+}
+
 /// Acceleration history at one response point.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PointResponse {

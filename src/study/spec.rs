@@ -63,6 +63,32 @@ pub struct SolverSpec {
     /// `ab4` (Adams–Bashforth 4 between gait events, RK4 across them; bipedal runs).
     #[serde(default = "default_integrator")]
     pub integrator: Param<Scheme>,
+    /// Keep every Nth sample of the recorded time series (default 1: every sample), for users
+    /// who want less of a long run.
+    #[serde(default)]
+    pub series_every: SeriesEvery,
+}
+
+/// A decimation of the recorded series: every Nth sample from the first, N ≥ 1.
+#[derive(Clone, Copy, Debug, JsonSchema)]
+#[serde(transparent)]
+pub struct SeriesEvery(#[schemars(range(min = 1))] pub u32);
+
+impl Default for SeriesEvery {
+    fn default() -> Self {
+        SeriesEvery(1)
+    }
+}
+
+impl<'de> Deserialize<'de> for SeriesEvery {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        match u32::deserialize(d)? {
+            0 => Err(serde::de::Error::custom(
+                "`series_every: 0` keeps no sample: give a whole number of samples ≥ 1 (1 keeps every sample)",
+            )),
+            n => Ok(SeriesEvery(n)),
+        }
+    }
 }
 
 fn default_dt() -> Param<f64> {
@@ -78,6 +104,7 @@ impl Default for SolverSpec {
         SolverSpec {
             dt: default_dt(),
             integrator: default_integrator(),
+            series_every: SeriesEvery::default(),
         }
     }
 }

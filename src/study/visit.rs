@@ -207,7 +207,7 @@ macro_rules! visit_fields {
 visit_fields!(SolverSpec {
     dt: DT,
     integrator: NONE
-});
+} fixed { series_every });
 visit_fields!(StructureSpec {
     length: LENGTH,
     modes: NONE,

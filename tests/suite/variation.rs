@@ -235,7 +235,8 @@ scenarios:
 }
 
 fn a_max(s: &Study) -> f64 {
-    let r = pipeline::execute(s, &s.plan(0), false);
+    // No series recorded: the spill folder is never written.
+    let r = pipeline::execute(s, &s.plan(0), false, &std::env::temp_dir());
     assert!(r.ok, "{:?}", r.run);
     r.run
         .iter()

@@ -47,6 +47,7 @@ pub(super) fn converge(
         Rigid,
         Vec::new(),
         (&[ped], &[StartState::given(params)], &rigid),
+        None,
     );
     let c = settings.convergence;
     for count in 2..=c.max_steps + 1 {

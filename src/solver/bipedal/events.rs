@@ -129,7 +129,7 @@ impl<Gr: Ground> Pass<'_, Gr> {
     }
 }
 
-impl<Gr: Ground> Run<Gr> {
+impl<Gr: Ground> Run<'_, Gr> {
     pub(super) fn update_passed(&mut self) {
         for (w, s) in self.walkers.iter_mut().zip(&self.y.peds) {
             if w.active && !w.passed {

@@ -22,7 +22,7 @@ mod step;
 pub use converge::converge_start;
 
 use super::error::SolverError;
-use super::response::{Counters, GaitStatus, Response, StepRecord};
+use super::response::{Counters, GaitStatus, Response, Series, SeriesSink, StepRecord};
 use crate::pedestrian::bipedal::BipedalParams;
 use crate::structure::{Direction, Surface};
 
@@ -221,6 +221,21 @@ pub fn simulate(
     pedestrians: &[BipedalPedestrian],
     settings: &GaitSettings,
 ) -> Result<GaitResponse, SolverError> {
+    let mut series = settings.record_series.then(Series::default);
+    let sink = series.as_mut().map(|s| s as &mut dyn SeriesSink);
+    let response = simulate_into(surface, pedestrians, settings, sink)?;
+    Ok(Response { series, ..response })
+}
+
+/// [`simulate`], handing the series sample by sample to `sink` when given (whatever
+/// [`GaitSettings::record_series`] says) instead of keeping them: the response's `series` is
+/// None.
+pub fn simulate_into(
+    surface: &Surface,
+    pedestrians: &[BipedalPedestrian],
+    settings: &GaitSettings,
+    sink: Option<&mut dyn SeriesSink>,
+) -> Result<GaitResponse, SolverError> {
     validate(surface, pedestrians, settings)?;
     let mut converging = Counters::default();
     let mut starts = Vec::with_capacity(pedestrians.len());
@@ -241,7 +256,7 @@ pub fn simulate(
             }
         });
     }
-    let mut response = run::run_on(surface, pedestrians, &starts, settings);
+    let mut response = run::run_on(surface, pedestrians, &starts, settings, sink);
     response.counters.add(&converging);
     Ok(response)
 }

@@ -193,7 +193,7 @@ fn quiet_loop<Gr: Ground, const TWO: bool, const AB4: bool>(
     stop
 }
 
-impl<Gr: Ground> Run<Gr> {
+impl<Gr: Ground> Run<'_, Gr> {
     /// Step a lone walker on a ground without modes with [`quiet_run`] for as long as nothing
     /// but its state changes. The stages, events, samples and checks are those of
     /// [`Self::step`], [`Self::record`] (when `record`) and [`Self::check_walkers`]. Returns

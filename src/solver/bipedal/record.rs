@@ -1,16 +1,16 @@
-//! Recording: the gait samples and response points of each sample, and the time series when
-//! they are asked.
+//! Recording: the gait samples and response points of each sample, and the time series handed
+//! to a sink when they are asked.
 
 use super::Foot;
 use super::ground::Ground;
 use super::run::Run;
 use crate::pedestrian::bipedal::LegForce;
-use crate::solver::response::Series;
+use crate::solver::response::SeriesSink;
 
-/// Recorded channels (when asked).
-pub(super) struct SeriesRecorder {
-    pub(super) t: Vec<f64>,
-    pub(super) per_walker: Vec<[Vec<f64>; 9]>,
+/// Where the series go (when asked), with the values of one sample (reused).
+pub(super) struct SeriesRecorder<'s> {
+    sink: &'s mut dyn SeriesSink,
+    values: Vec<f64>,
 }
 
 const WALKER_CHANNELS: [&str; 9] = [
@@ -25,7 +25,7 @@ const WALKER_CHANNELS: [&str; 9] = [
     "work_j",
 ];
 
-impl<Gr: Ground> Run<Gr> {
+impl<Gr: Ground> Run<'_, Gr> {
     /// Record sample n from the k1 evaluation (forces, accelerations, channels).
     pub(super) fn record(&mut self) {
         let k1 = &self.scratch.k1;
@@ -46,9 +46,9 @@ impl<Gr: Ground> Run<Gr> {
         let Some(rec) = &mut self.recorder else {
             return;
         };
-        rec.t.push(self.t);
+        rec.values.clear();
         let walkers = self.walkers.iter().zip(&self.y.peds).zip(&self.legs);
-        for (((w, s), a), ch) in walkers.zip(&mut rec.per_walker) {
+        for ((w, s), a) in walkers {
             let (active, lead_right) = (w.active, w.lead.foot == Foot::Right);
             let f = |l: Option<LegForce>| {
                 if active {
@@ -76,36 +76,30 @@ impl<Gr: Ground> Run<Gr> {
             } else {
                 0.0
             };
-            for (c, v) in ch
-                .iter_mut()
-                .zip([s[0], s[1], fr, fle, fl + ft, yr, yle, energy, s[4]])
-            {
-                c.push(v);
-            }
+            rec.values
+                .extend([s[0], s[1], fr, fle, fl + ft, yr, yle, energy, s[4]]);
         }
+        rec.values
+            .extend(self.points.iter().map(|p| p[p.len() - 1]));
+        rec.sink.sample(self.t, &rec.values);
     }
 }
 
-impl SeriesRecorder {
-    /// The series: per walker its channels `p{i}_…`, then per response point `a_{name}_mps2`
-    /// from the point names of `points_phi` and the histories `points`.
-    pub(super) fn into_series(
-        self,
+impl<'s> SeriesRecorder<'s> {
+    /// Declare the channels to `sink`: per walker `p{i}_…`, then per response point of
+    /// `points_phi` `a_{name}_mps2`.
+    pub(super) fn new(
+        sink: &'s mut dyn SeriesSink,
+        walkers: usize,
         points_phi: &[(String, Vec<f64>)],
-        points: &[Vec<f64>],
-    ) -> Series {
+    ) -> Self {
         let mut channels = Vec::new();
-        for (i, ch) in self.per_walker.into_iter().enumerate() {
-            for (name, values) in WALKER_CHANNELS.iter().zip(ch) {
-                channels.push((format!("p{i}_{name}"), values));
-            }
+        for i in 0..walkers {
+            channels.extend(WALKER_CHANNELS.iter().map(|name| format!("p{i}_{name}")));
         }
-        for ((name, _), values) in points_phi.iter().zip(points) {
-            channels.push((format!("a_{name}_mps2"), values.clone()));
-        }
-        Series {
-            t_s: self.t,
-            channels,
-        }
+        channels.extend(points_phi.iter().map(|(name, _)| format!("a_{name}_mps2")));
+        let values = Vec::with_capacity(channels.len());
+        sink.channels(channels);
+        Self { sink, values }
     }
 }

@@ -13,7 +13,9 @@ use super::{
     PedestrianOutcome, StartState,
 };
 use crate::pedestrian::bipedal::{DampingTransition, Dof, Energy, energy_j};
-use crate::solver::response::{Counters, GaitStatus, PointResponse, Response, StepRecord};
+use crate::solver::response::{
+    Counters, GaitStatus, PointResponse, Response, SeriesSink, StepRecord,
+};
 use crate::structure::{Structure, Surface};
 
 /// Simulate `pedestrians` (with resolved `starts`) on `surface`, monomorphised for its kind.
@@ -22,18 +24,22 @@ pub(super) fn run_on(
     pedestrians: &[BipedalPedestrian],
     starts: &[StartState],
     settings: &GaitSettings,
+    sink: Option<&mut dyn SeriesSink>,
 ) -> GaitResponse {
-    fn complete<Gr: Ground>(mut run: Run<Gr>) -> GaitResponse {
+    fn complete<Gr: Ground>(mut run: Run<'_, Gr>) -> GaitResponse {
         run.run_to_end();
         run.finish()
     }
     let args = (pedestrians, starts, settings);
     match surface {
-        Surface::Rigid => complete(Run::new(Rigid, Vec::new(), args)),
-        Surface::Prescribed(m) => {
-            complete(Run::new(Platform::new(*m, settings.dt_s), Vec::new(), args))
-        }
-        Surface::Modal(s) => complete(Run::new(Modal::new(s), response_points(s), args)),
+        Surface::Rigid => complete(Run::new(Rigid, Vec::new(), args, sink)),
+        Surface::Prescribed(m) => complete(Run::new(
+            Platform::new(*m, settings.dt_s),
+            Vec::new(),
+            args,
+            sink,
+        )),
+        Surface::Modal(s) => complete(Run::new(Modal::new(s), response_points(s), args, sink)),
     }
 }
 
@@ -51,7 +57,7 @@ pub(super) fn response_points(s: &Structure) -> Vec<(String, Vec<f64>)> {
 }
 
 /// A run in progress.
-pub(super) struct Run<Gr: Ground> {
+pub(super) struct Run<'s, Gr: Ground> {
     pub(super) ground: Gr,
     pub(super) walkers: Vec<Biped<Gr::Spot>>,
     pub(super) points_phi: Vec<(String, Vec<f64>)>,
@@ -70,22 +76,23 @@ pub(super) struct Run<Gr: Ground> {
     pub(super) scratch: Scratch,
     /// Rates for Adams–Bashforth 4 (`None`: RK4 throughout).
     pub(super) multistep: Option<Multistep>,
-    pub(super) recorder: Option<SeriesRecorder>,
+    pub(super) recorder: Option<SeriesRecorder<'s>>,
     /// Steps by Adams–Bashforth 4 and event-location iterations so far (the rest of
     /// [`Counters`] is counted at the end).
     pub(super) counters: Counters,
 }
 
-impl<Gr: Ground> Run<Gr> {
+impl<'s, Gr: Ground> Run<'s, Gr> {
     /// A run on `ground` with modal response points `points_phi` (name, φ_i there); `args` are
-    /// the pedestrians, their start states and the settings.
+    /// the pedestrians, their start states and the settings; the series go to `sink`.
     pub(super) fn new(
         ground: Gr,
         points_phi: Vec<(String, Vec<f64>)>,
         args: (&[BipedalPedestrian], &[StartState], &GaitSettings),
+        sink: Option<&'s mut dyn SeriesSink>,
     ) -> Self {
         let (pedestrians, starts, settings) = args;
-        let record = settings.record_series;
+        let record = sink.is_some();
         let nm = ground.n_modes();
         let dt = settings.dt_s;
         let walkers: Vec<Biped<Gr::Spot>> = pedestrians
@@ -96,17 +103,12 @@ impl<Gr: Ground> Run<Gr> {
         let np = walkers.len();
         let end_n = settings.duration_s.map(|d| (d / dt).round() as usize);
         let buf = || State::zeros(nm, np);
+        let recorder = sink.map(|sink| SeriesRecorder::new(sink, np, &points_phi));
         Self {
             points: vec![Vec::new(); points_phi.len()],
             points_phi,
             legs: vec![Legs::default(); np],
-            recorder: record.then(|| SeriesRecorder {
-                t: Vec::new(),
-                per_walker: walkers
-                    .iter()
-                    .map(|_| std::array::from_fn(|_| Vec::new()))
-                    .collect(),
-            }),
+            recorder,
             frame: ground.frame(0.0),
             counters: Counters::default(),
             ground,
@@ -339,9 +341,6 @@ impl<Gr: Ground> Run<Gr> {
             }
             None => Vec::new(),
         };
-        let series = self
-            .recorder
-            .map(|rec| rec.into_series(&self.points_phi, &self.points));
         let transient = self.transient_s;
         let mut pedestrians: Vec<PedestrianOutcome> = self
             .walkers
@@ -376,7 +375,7 @@ impl<Gr: Ground> Run<Gr> {
             window,
             points,
             pedestrians,
-            series,
+            series: None,
             counters,
         }
     }

@@ -125,7 +125,7 @@ impl<Gr: Ground> Pass<'_, Gr> {
     }
 }
 
-impl<Gr: Ground> Run<Gr> {
+impl<Gr: Ground> Run<'_, Gr> {
     /// BM2 control force F = (E0 − E)/(ẋ dt) when E < E0, held over the step (Eqs. 29–31, 42).
     pub(super) fn control(&mut self) {
         for (w, s) in self.walkers.iter_mut().zip(&self.y.peds) {

@@ -18,6 +18,7 @@ use super::record::{Outputs, PointRecorder};
 use super::vector::{ModeVector, dot};
 use super::{BodyCoefficients, LinearSystem};
 use crate::solver::error::SolverError;
+use crate::solver::response::SeriesSink;
 use nalgebra::Matrix4;
 
 /// Exact step of ẍ + d ẋ + ω² x = q(t) for q linear over the step.
@@ -248,7 +249,7 @@ fn solve_near_identity(q: &mut [f64], b: &mut [f64]) {
 pub(super) fn step_loop<V: ModeVector>(
     model: &LinearSystem,
     steps: usize,
-    record_series: bool,
+    sink: Option<&mut dyn SeriesSink>,
 ) -> Result<Outputs, SolverError> {
     let modes = &model.modes;
     let m = modes.len();
@@ -278,7 +279,7 @@ pub(super) fn step_loop<V: ModeVector>(
     let inv_mass = V::from_fn(m, |i| 1.0 / modes[i].mass_kg);
     let damping = V::from_fn(m, |i| modes[i].damping_n_s_per_m / modes[i].mass_kg);
     let stiffness = V::from_fn(m, |i| modes[i].stiffness_n_per_m / modes[i].mass_kg);
-    let mut recorder = PointRecorder::<V>::new(model, steps, record_series);
+    let mut recorder = PointRecorder::<V>::new(model, steps, sink);
     let mut set = ActiveSet::<V, ExactBody>::new(model);
     let zeros = V::from_fn(m, |_| 0.0);
     let (mut y, mut v, mut q, mut ydd) =

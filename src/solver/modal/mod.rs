@@ -20,7 +20,7 @@ mod rk4;
 mod vector;
 
 use super::error::SolverError;
-use super::response::{Counters, PointResponse, Response};
+use super::response::{Counters, PointResponse, Response, Series, SeriesSink};
 use crate::pedestrian::linear::{Body, HarmonicSum, LinearPedestrian, Pacing};
 use crate::structure::{ShapeTable, Structure};
 use std::ops::Range;
@@ -95,6 +95,21 @@ pub fn solve(
     pedestrians: &[LinearPedestrian],
     settings: &SolverSettings,
 ) -> Result<ModalResponse, SolverError> {
+    let mut series = settings.record_series.then(Series::default);
+    let sink = series.as_mut().map(|s| s as &mut dyn SeriesSink);
+    let response = solve_into(structure, pedestrians, settings, sink)?;
+    Ok(Response { series, ..response })
+}
+
+/// [`solve`], handing the series sample by sample to `sink` when given (whatever
+/// [`SolverSettings::record_series`] says) instead of keeping them: the response's `series`
+/// is None.
+pub fn solve_into(
+    structure: &Structure,
+    pedestrians: &[LinearPedestrian],
+    settings: &SolverSettings,
+    sink: Option<&mut dyn SeriesSink>,
+) -> Result<ModalResponse, SolverError> {
     let model = LinearSystem::new(structure, pedestrians, settings)?;
     let end_s = run_end_s(structure.length_m, pedestrians, settings)?;
     let steps = (end_s / settings.dt_s - 1e-9).ceil().max(1.0);
@@ -108,22 +123,14 @@ pub fn solve(
     let steps = steps as usize;
     let window = window(structure.length_m, pedestrians, settings.dt_s, steps);
     let out = match (settings.integrator, model.modes.len()) {
-        (Integrator::Rk4, 1) => rk4::step_loop::<[f64; 1]>(&model, steps, settings.record_series),
-        (Integrator::Rk4, 2) => rk4::step_loop::<[f64; 2]>(&model, steps, settings.record_series),
-        (Integrator::Rk4, 3) => rk4::step_loop::<[f64; 3]>(&model, steps, settings.record_series),
-        (Integrator::Rk4, _) => rk4::step_loop::<Vec<f64>>(&model, steps, settings.record_series),
-        (Integrator::Exact, 1) => {
-            exact::step_loop::<[f64; 1]>(&model, steps, settings.record_series)
-        }
-        (Integrator::Exact, 2) => {
-            exact::step_loop::<[f64; 2]>(&model, steps, settings.record_series)
-        }
-        (Integrator::Exact, 3) => {
-            exact::step_loop::<[f64; 3]>(&model, steps, settings.record_series)
-        }
-        (Integrator::Exact, _) => {
-            exact::step_loop::<Vec<f64>>(&model, steps, settings.record_series)
-        }
+        (Integrator::Rk4, 1) => rk4::step_loop::<[f64; 1]>(&model, steps, sink),
+        (Integrator::Rk4, 2) => rk4::step_loop::<[f64; 2]>(&model, steps, sink),
+        (Integrator::Rk4, 3) => rk4::step_loop::<[f64; 3]>(&model, steps, sink),
+        (Integrator::Rk4, _) => rk4::step_loop::<Vec<f64>>(&model, steps, sink),
+        (Integrator::Exact, 1) => exact::step_loop::<[f64; 1]>(&model, steps, sink),
+        (Integrator::Exact, 2) => exact::step_loop::<[f64; 2]>(&model, steps, sink),
+        (Integrator::Exact, 3) => exact::step_loop::<[f64; 3]>(&model, steps, sink),
+        (Integrator::Exact, _) => exact::step_loop::<Vec<f64>>(&model, steps, sink),
     }?;
     let scheme_steps = steps as u64;
     let counters = match settings.integrator {
@@ -157,7 +164,7 @@ pub fn solve(
                 body_acceleration_max_mps2,
             })
             .collect(),
-        series: out.series,
+        series: None,
         counters,
     })
 }

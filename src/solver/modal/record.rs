@@ -1,10 +1,10 @@
 //! The outputs of the modal step loops, collected sample by sample: the accelerations at the
-//! response points, the bodies' peaks and the series when recorded.
+//! response points, the bodies' peaks, and the series handed to a sink when recorded.
 
 use super::LinearSystem;
 use super::groups::ActiveSet;
 use super::vector::{ModeVector, dot};
-use crate::solver::response::Series;
+use crate::solver::response::SeriesSink;
 
 /// What the step loop produces, before it is named.
 pub(super) struct Outputs {
@@ -12,35 +12,36 @@ pub(super) struct Outputs {
     pub(super) accelerations: Vec<Vec<f64>>,
     /// Per group, the largest |ü_p| of its SMD body (None for MF), m/s².
     pub(super) body_max: Vec<Option<f64>>,
-    /// The series, when recorded.
-    pub(super) series: Option<Series>,
 }
 
 /// Collects the outputs sample by sample.
-pub(super) struct PointRecorder<V> {
+pub(super) struct PointRecorder<'s, V> {
     /// Per response point, φ_i(x_r).
     point_phi: Vec<V>,
     accelerations: Vec<Vec<f64>>,
-    series: Option<Series>,
+    /// Where the series go, with the values of one sample (reused).
+    sink: Option<(&'s mut dyn SeriesSink, Vec<f64>)>,
 }
 
-impl<V: ModeVector> PointRecorder<V> {
-    pub(super) fn new(model: &LinearSystem, steps: usize, record_series: bool) -> Self {
+impl<'s, V: ModeVector> PointRecorder<'s, V> {
+    /// Channels: per point `a_<name>_mps2` and `y_<name>_m`, then per mode `y_mode<i>_m`.
+    pub(super) fn new(
+        model: &LinearSystem,
+        steps: usize,
+        sink: Option<&'s mut dyn SeriesSink>,
+    ) -> Self {
         let samples = steps + 1;
         let m = model.modes.len();
-        let series = record_series.then(|| {
+        let sink = sink.map(|sink| {
             let mut channels = Vec::new();
             for name in &model.point_names {
-                channels.push((format!("a_{name}_mps2"), Vec::with_capacity(samples)));
-                channels.push((format!("y_{name}_m"), Vec::with_capacity(samples)));
+                channels.push(format!("a_{name}_mps2"));
+                channels.push(format!("y_{name}_m"));
             }
-            for i in 0..m {
-                channels.push((format!("y_mode{}_m", i + 1), Vec::with_capacity(samples)));
-            }
-            Series {
-                t_s: Vec::with_capacity(samples),
-                channels,
-            }
+            channels.extend((0..m).map(|i| format!("y_mode{}_m", i + 1)));
+            let values = Vec::with_capacity(channels.len());
+            sink.channels(channels);
+            (sink, values)
         });
         Self {
             point_phi: model
@@ -49,7 +50,7 @@ impl<V: ModeVector> PointRecorder<V> {
                 .map(|phi| V::from_fn(m, |i| phi[i]))
                 .collect(),
             accelerations: vec![Vec::with_capacity(samples); model.point_names.len()],
-            series,
+            sink,
         }
     }
 
@@ -58,7 +59,6 @@ impl<V: ModeVector> PointRecorder<V> {
         Outputs {
             accelerations: self.accelerations,
             body_max: set.body_max(),
-            series: self.series,
         }
     }
 
@@ -68,20 +68,14 @@ impl<V: ModeVector> PointRecorder<V> {
         for (acc, phi) in self.accelerations.iter_mut().zip(&self.point_phi) {
             acc.push(dot(phi, ydd));
         }
-        if let Some(series) = &mut self.series {
-            series.t_s.push(t_s);
-            let (per_point, per_mode) = series.channels.split_at_mut(2 * self.point_phi.len());
-            for ((pair, acc), phi) in per_point
-                .chunks_mut(2)
-                .zip(&self.accelerations)
-                .zip(&self.point_phi)
-            {
-                pair[0].1.push(acc[acc.len() - 1]);
-                pair[1].1.push(dot(phi, y));
+        if let Some((sink, values)) = &mut self.sink {
+            values.clear();
+            for (acc, phi) in self.accelerations.iter().zip(&self.point_phi) {
+                values.push(acc[acc.len() - 1]);
+                values.push(dot(phi, y));
             }
-            for (c, yi) in per_mode.iter_mut().zip(y.values()) {
-                c.1.push(*yi);
-            }
+            values.extend_from_slice(y.values());
+            sink.sample(t_s, values);
         }
     }
 }

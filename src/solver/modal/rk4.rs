@@ -16,6 +16,7 @@ use super::groups::{ActiveGroup, ActiveSet};
 use super::record::{Outputs, PointRecorder};
 use super::vector::{ModeVector, dot};
 use crate::solver::error::SolverError;
+use crate::solver::response::SeriesSink;
 
 /// out = x + a·d, element-wise.
 #[inline(always)]
@@ -138,7 +139,7 @@ impl<V: ModeVector> ModeCoefficientVectors<V> {
 pub(super) fn step_loop<V: ModeVector>(
     model: &LinearSystem,
     steps: usize,
-    record_series: bool,
+    sink: Option<&mut dyn SeriesSink>,
 ) -> Result<Outputs, SolverError> {
     let modes = &model.modes;
     let m = modes.len();
@@ -149,7 +150,7 @@ pub(super) fn step_loop<V: ModeVector>(
         damping: V::from_fn(m, |i| modes[i].damping_n_s_per_m),
         stiffness: V::from_fn(m, |i| modes[i].stiffness_n_per_m),
     };
-    let mut recorder = PointRecorder::<V>::new(model, steps, record_series);
+    let mut recorder = PointRecorder::<V>::new(model, steps, sink);
     let mut set = ActiveSet::<V, Rk4Sums>::new(model);
     let zeros = V::from_fn(m, |_| 0.0);
     let (mut y, mut v) = (zeros.clone(), zeros.clone());
