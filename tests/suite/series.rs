@@ -264,3 +264,39 @@ fn streamed_series_equal_in_memory_series() {
     assert!(!dir.join("run-0.tmp").exists(), "the spill is removed");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// With `series_every`, a touch-down is marked at the kept sample nearest to it: as many marks
+/// as in the full series, each within half a kept interval of its full-series mark.
+#[test]
+fn series_every_marks_events_at_the_nearest_kept_sample() {
+    let text = |every: &str| {
+        format!(
+            r#"study: s
+solver: {{ dt: 0.001{every} }}
+structures:
+  platform: {{ surface: {{ sine: {{ acceleration: 1.0, frequency: 1.61, phase: 180 }} }} }}
+cohorts:
+  ts1:
+    mass: 71.7
+    step_frequency: 1.61
+    speed: 0.93
+    model: {{ bipedal: {{ dof: 1, rest_length: 1.16, leg_stiffness: 18660, damping_ratio: 0.127, attack_angle: 72.1, vertical_velocity: -0.203 }} }}
+scenarios:
+  - {{ name: walk, structure: platform, duration: 3.0, transient: 0.5, pedestrians: [{{ cohort: ts1 }}] }}
+"#
+        )
+    };
+    let marks = |rows: &[(String, f64, f64)]| -> Vec<f64> {
+        rows.iter()
+            .filter(|r| r.0 == "p0_td" && r.2 == 1.0)
+            .map(|r| r.1)
+            .collect()
+    };
+    let full = marks(&series_of(&text(""), "td-full"));
+    let tenth = marks(&series_of(&text(", series_every: 10"), "td-tenth"));
+    assert!(full.len() >= 4, "{full:?}");
+    assert_eq!(full.len(), tenth.len(), "{full:?} vs {tenth:?}");
+    for (f, t) in full.iter().zip(&tenth) {
+        assert!((f - t).abs() <= 0.0051, "{full:?} vs {tenth:?}");
+    }
+}

@@ -120,6 +120,7 @@ const FIXED: &[&str] = &[
     "ScenarioSpec.name",
     "ScenarioSpec.structure",
     "ScenarioSpec.record",
+    "SolverSpec.series_every",
     "PedestrianSpec.cohort",
     "ModeSpec.shape",
     "ShapeSpec.expr",
