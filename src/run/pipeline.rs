@@ -338,6 +338,7 @@ fn solve(
             integrator: build::modal_integrator(integrator)?,
             tail_s,
             duration_s,
+            // The series stream to `sink`; none is kept in the response.
             record_series: false,
         };
         lap.lap(&mut stages.build_s);
