@@ -1,6 +1,7 @@
 //! Outputs: Parquet tables (zstd, provenance in the footer key-value metadata), the manifest,
 //! and reading them back for `stride check` and `stride merge`.
 
+pub mod stream;
 pub(crate) mod summary;
 pub mod table;
 
@@ -129,7 +130,21 @@ pub fn write_parquet(
     prov: &Provenance,
     extra: &[(&str, String)],
 ) -> io::Result<Checksum> {
-    let props = WriterProperties::builder()
+    let props = properties(prov, extra);
+    let batch = table.to_batch();
+    write_file(path, |out| {
+        let mut w =
+            ArrowWriter::try_new(out, batch.schema(), Some(props)).map_err(io::Error::other)?;
+        w.write(&batch).map_err(io::Error::other)?;
+        w.close().map_err(io::Error::other)?;
+        Ok(())
+    })
+}
+
+/// How every output part is written: zstd, [`ROW_GROUP_ROWS`] rows a group, the provenance and
+/// `extra` in the footer.
+fn properties(prov: &Provenance, extra: &[(&str, String)]) -> WriterProperties {
+    WriterProperties::builder()
         .set_compression(Compression::ZSTD(ZstdLevel::default()))
         .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
         .set_key_value_metadata(Some(
@@ -143,15 +158,7 @@ pub fn write_parquet(
                 .collect(),
         ))
         .set_created_by(format!("stride {}", prov.version))
-        .build();
-    let batch = table.to_batch();
-    write_file(path, |out| {
-        let mut w =
-            ArrowWriter::try_new(out, batch.schema(), Some(props)).map_err(io::Error::other)?;
-        w.write(&batch).map_err(io::Error::other)?;
-        w.close().map_err(io::Error::other)?;
-        Ok(())
-    })
+        .build()
 }
 
 /// The temporary twin of `path`, unique to this process (shards finishing together may both

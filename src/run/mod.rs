@@ -252,7 +252,13 @@ fn solve_into(
     let total = study.run_count();
     let chunk = chunk_runs(opts.series || study.spec.scenarios.iter().any(|s| s.record));
     let chunk_records = dir.join(dataset::META).join("chunks");
-    for folder in TABLES.map(|t| dir.join(t)).iter().chain([&chunk_records]) {
+    // Each recorded run spills its series here until its chunk's `series/` part is written.
+    let spill = dir.join(dataset::META).join("spill");
+    for folder in TABLES
+        .map(|t| dir.join(t))
+        .iter()
+        .chain([&chunk_records, &spill])
+    {
         output::remove_temporaries(folder, &range).map_err(io)?;
     }
     let grid: Vec<Span> = (range.start..range.end)
@@ -318,7 +324,6 @@ fn solve_into(
     let prov = provenance(study);
     let runs_schema = pipeline::runs_schema(study);
     let peds_schema = pipeline::pedestrians_schema();
-    let series_schema = pipeline::series_schema();
     let mut counters = crate::solver::Counters::default();
     let mut stages = work::Stages {
         load_s: study.load_s,
@@ -329,7 +334,7 @@ fn solve_into(
             (a..b)
                 .into_par_iter()
                 .map(|i| {
-                    let r = pipeline::execute(study, &study.plan(i), opts.series);
+                    let r = pipeline::execute(study, &study.plan(i), opts.series, &spill);
                     progress.tick();
                     r
                 })
@@ -337,7 +342,7 @@ fn solve_into(
         });
         let mut runs = Table::with_schema(&runs_schema);
         let mut peds = Table::with_schema(&peds_schema);
-        let mut series = Table::with_schema(&series_schema);
+        let mut series = Vec::new();
         let mut part_counters = crate::solver::Counters::default();
         let mut part_failed = 0;
         for r in results {
@@ -346,22 +351,27 @@ fn solve_into(
             stages.add(&r.stages);
             runs.push(r.run);
             r.pedestrians.into_iter().for_each(|p| peds.push(p));
-            r.series.into_iter().for_each(|s| series.push(s));
+            series.push(r.series);
         }
         failed += part_failed;
         counters.add(&part_counters);
         let mut lap = work::Lap::start();
         let name = output::part_name(a);
         let mut files = Vec::new();
+        let series_path = format!("series/{name}");
+        let series_part = output::stream::write_series_part(&dir.join(&series_path), series, &prov);
+        if let Some(checksum) = series_part.map_err(io)? {
+            files.push(output::ManifestFile {
+                path: series_path,
+                checksum,
+            });
+        }
         let mut write = |table: &str, t: &Table, footer: &[(&str, String)]| {
             let path = format!("{table}/{name}");
             let checksum = output::write_parquet(&dir.join(&path), t, &prov, footer).map_err(io)?;
             files.push(output::ManifestFile { path, checksum });
             Ok::<(), String>(())
         };
-        if !series.is_empty() {
-            write("series", &series, &[])?;
-        }
         write("pedestrians", &peds, &[])?;
         write(
             "runs",

@@ -362,7 +362,7 @@ fn pacing_history_is_read_once_for_all_runs() {
     let study = Study::load(&path).unwrap();
     std::fs::remove_file(dir.path().join("p.csv")).unwrap();
     for i in 0..2 {
-        let r = pipeline::execute(&study, &study.plan(i), false);
+        let r = pipeline::execute(&study, &study.plan(i), false, &std::env::temp_dir());
         assert!(r.ok, "{:?}", r.run);
     }
 }
@@ -462,7 +462,7 @@ fn standing_still_is_a_load_error() {
 
 /// The `error` column of a run.
 fn run_error(study: &Study, index: u64) -> String {
-    let r = pipeline::execute(study, &study.plan(index), false);
+    let r = pipeline::execute(study, &study.plan(index), false, &std::env::temp_dir());
     assert!(!r.ok, "run {index} solved");
     r.run
         .iter()
