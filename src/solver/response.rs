@@ -3,6 +3,7 @@
 //! the recorded series and the work counters. Metrics and output read these types; the
 //! solver reads nothing of theirs.
 
+use super::error::SolverError;
 use std::ops::Range;
 
 /// Time histories of one run in wide form: one time vector and named channels of equal length.
@@ -35,6 +36,17 @@ impl SeriesSink for Series {
             c.push(*v);
         }
     }
+}
+
+/// Run `solve` with a [`Series`] as its sink when `record` asks, and keep it in the response:
+/// the in-memory form of a solver's `*_into` function.
+pub fn keeping_series<P>(
+    record: bool,
+    solve: impl FnOnce(Option<&mut dyn SeriesSink>) -> Result<Response<P>, SolverError>,
+) -> Result<Response<P>, SolverError> {
+    let mut series = record.then(Series::default);
+    let response = solve(series.as_mut().map(|s| s as &mut dyn SeriesSink))?;
+    Ok(Response { series, ..response })
 }
 
 /// Acceleration history at one response point.

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::Command;
 
 /// A small valid study; each test breaks one thing in it.
-const BASE: &str = r#"study: t
+pub(crate) const BASE: &str = r#"study: t
 seed: 1
 solver: { dt: 0.001 }
 structures:

@@ -11,28 +11,8 @@ use stride::run::pipeline;
 use stride::study::located::StudyError;
 use stride::study::{Study, build};
 
-/// A small valid MF study; each test changes one thing in it.
-const BASE: &str = r#"study: t
-seed: 1
-solver: { dt: 0.001 }
-structures:
-  bridge:
-    length: 40.0
-    modes:
-      - { mass: 20000, frequency: 2.0, damping: 0.01, shape: { sine: { length: 40 } } }
-    points: { mid: 20.0 }
-cohorts:
-  walker:
-    mass: 75
-    step_frequency: 2.0
-    speed: 1.5
-    model: { moving_force: {} }
-    dlf: [0.4]
-scenarios:
-  - name: cross
-    structure: bridge
-    pedestrians: [{ cohort: walker }]
-"#;
+/// A small valid MF study (the one the CLI error tests break); each test changes one thing.
+use crate::cli_errors::BASE;
 
 /// A small bipedal study on rigid ground.
 const BIPEDAL: &str = r#"study: b

@@ -7,13 +7,10 @@ use stride::output::{Value, read_dataset};
 use stride::run::{RunOptions, Shard, run_study};
 use stride::study::Study;
 
-fn channels(text: &str, name: &str) -> BTreeSet<String> {
-    let dir = std::env::temp_dir().join(format!("stride-series-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let study = Study::from_text(&dir.join(format!("{name}.yaml")), text.to_string()).unwrap();
+/// Run `study` on one thread with every series recorded into `dir`; every run must succeed.
+fn run_with_series(study: &Study, dir: &std::path::Path) -> stride::run::RunReport {
     let opts = RunOptions {
-        out: dir.clone(),
+        out: dir.to_path_buf(),
         threads: Some(1),
         series: true,
         shard: Shard::default(),
@@ -21,8 +18,17 @@ fn channels(text: &str, name: &str) -> BTreeSet<String> {
         overwrite: false,
         verbose: false,
     };
-    let report = run_study(&study, &opts).unwrap();
+    let report = run_study(study, &opts).unwrap();
     assert_eq!(report.failed, 0);
+    report
+}
+
+fn channels(text: &str, name: &str) -> BTreeSet<String> {
+    let dir = std::env::temp_dir().join(format!("stride-series-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let study = Study::from_text(&dir.join(format!("{name}.yaml")), text.to_string()).unwrap();
+    let report = run_with_series(&study, &dir);
     let t = read_dataset(&report.dir.join("series")).unwrap();
     assert!(t.len() > 1000, "{} series rows", t.len());
     t.column("channel")
@@ -165,17 +171,7 @@ fn series_of(text: &str, name: &str) -> Vec<(String, f64, f64)> {
     let dir = std::env::temp_dir().join(format!("stride-every-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let study = Study::from_text(&dir.join("s.yaml"), text.to_string()).unwrap();
-    let opts = RunOptions {
-        out: dir.clone(),
-        threads: Some(1),
-        series: true,
-        shard: Shard::default(),
-        resume: false,
-        overwrite: false,
-        verbose: false,
-    };
-    let report = run_study(&study, &opts).unwrap();
-    assert_eq!(report.failed, 0);
+    let report = run_with_series(&study, &dir);
     let rows = long_rows(&report.dir.join("series"));
     let _ = std::fs::remove_dir_all(&dir);
     rows

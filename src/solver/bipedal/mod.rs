@@ -22,7 +22,7 @@ mod step;
 pub use converge::converge_start;
 
 use super::error::SolverError;
-use super::response::{Counters, GaitStatus, Response, Series, SeriesSink, StepRecord};
+use super::response::{Counters, GaitStatus, Response, SeriesSink, StepRecord, keeping_series};
 use crate::pedestrian::bipedal::BipedalParams;
 use crate::structure::{Direction, Surface};
 
@@ -221,10 +221,9 @@ pub fn simulate(
     pedestrians: &[BipedalPedestrian],
     settings: &GaitSettings,
 ) -> Result<GaitResponse, SolverError> {
-    let mut series = settings.record_series.then(Series::default);
-    let sink = series.as_mut().map(|s| s as &mut dyn SeriesSink);
-    let response = simulate_into(surface, pedestrians, settings, sink)?;
-    Ok(Response { series, ..response })
+    keeping_series(settings.record_series, |sink| {
+        simulate_into(surface, pedestrians, settings, sink)
+    })
 }
 
 /// [`simulate`], handing the series sample by sample to `sink` when given (whatever

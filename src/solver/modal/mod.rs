@@ -20,7 +20,7 @@ mod rk4;
 mod vector;
 
 use super::error::SolverError;
-use super::response::{Counters, PointResponse, Response, Series, SeriesSink};
+use super::response::{Counters, PointResponse, Response, SeriesSink, keeping_series};
 use crate::pedestrian::linear::{Body, HarmonicSum, LinearPedestrian, Pacing};
 use crate::structure::{ShapeTable, Structure};
 use std::ops::Range;
@@ -95,10 +95,9 @@ pub fn solve(
     pedestrians: &[LinearPedestrian],
     settings: &SolverSettings,
 ) -> Result<ModalResponse, SolverError> {
-    let mut series = settings.record_series.then(Series::default);
-    let sink = series.as_mut().map(|s| s as &mut dyn SeriesSink);
-    let response = solve_into(structure, pedestrians, settings, sink)?;
-    Ok(Response { series, ..response })
+    keeping_series(settings.record_series, |sink| {
+        solve_into(structure, pedestrians, settings, sink)
+    })
 }
 
 /// [`solve`], handing the series sample by sample to `sink` when given (whatever
