@@ -232,6 +232,12 @@ pub fn part_name(first: u64) -> String {
 
 /// Complete part files of a dataset folder, as (first run index, path), in run order.
 pub fn part_files(dir: &Path) -> io::Result<Vec<(u64, PathBuf)>> {
+    numbered_files(dir, ".parquet")
+}
+
+/// Files `part-N<suffix>` of a folder (part files, or the chunk records that name theirs), as
+/// (N, path), in order of N; none if the folder does not exist.
+pub fn numbered_files(dir: &Path, suffix: &str) -> io::Result<Vec<(u64, PathBuf)>> {
     let mut parts = Vec::new();
     let entries = match fs::read_dir(dir) {
         Ok(e) => e,
@@ -243,7 +249,7 @@ pub fn part_files(dir: &Path) -> io::Result<Vec<(u64, PathBuf)>> {
         let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
         if let Some(first) = name
             .strip_prefix("part-")
-            .and_then(|r| r.strip_suffix(".parquet"))
+            .and_then(|r| r.strip_suffix(suffix))
             .and_then(|n| n.parse().ok())
         {
             parts.push((first, path));

@@ -138,7 +138,7 @@ pub fn record_version(dir: &Path, study: &Study) -> Result<(), String> {
 pub fn refuse_other(dir: &Path, study: &Study, v: &Version) -> String {
     let done: u64 = readable(dir).iter().map(|r| r.runs).sum();
     format!(
-        "{} holds {}, {done} of {} runs done; {} is sha256 {}. A folder holds one study version.\n  = help: `--overwrite` replaces it (the old results stay until the new ones are complete), or write elsewhere with `-o`",
+        "{} holds {}, {done} of {} runs done; {} is sha256 {}. A folder holds one study version.\n  = help: `stride run --overwrite` replaces it (the old results stay until the new ones are complete), or write elsewhere with `-o`",
         dir.display(),
         v.describe(),
         v.runs,
@@ -192,25 +192,8 @@ pub fn read_chunk(dir: &Path, first: u64) -> Result<ChunkRecord, String> {
 
 /// First runs of every chunk with a commit record, in run order.
 fn chunk_firsts(dir: &Path) -> io::Result<Vec<u64>> {
-    let mut firsts = Vec::new();
-    let entries = match fs::read_dir(meta(dir).join("chunks")) {
-        Ok(e) => e,
-        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(firsts),
-        Err(e) => return Err(e),
-    };
-    for entry in entries {
-        let name = entry?.file_name();
-        if let Some(first) = name
-            .to_str()
-            .and_then(|n| n.strip_prefix("part-"))
-            .and_then(|r| r.strip_suffix(".json"))
-            .and_then(|n| n.parse().ok())
-        {
-            firsts.push(first);
-        }
-    }
-    firsts.sort_unstable();
-    Ok(firsts)
+    let records = output::numbered_files(&meta(dir).join("chunks"), ".json")?;
+    Ok(records.into_iter().map(|(first, _)| first).collect())
 }
 
 /// Every committed chunk of `dir`, in run order.

@@ -529,13 +529,15 @@ pub fn finalize(
             dir.display()
         ));
     }
+    let recorded: std::collections::BTreeSet<&str> =
+        files.iter().map(|f| f.path.as_str()).collect();
     for t in TABLES {
         for (_, p) in output::part_files(&dir.join(t)).map_err(io)? {
             let rel = format!(
                 "{t}/{}",
                 p.file_name().and_then(|n| n.to_str()).unwrap_or_default()
             );
-            if !files.iter().any(|f| f.path == rel) {
+            if !recorded.contains(rel.as_str()) {
                 return Err(format!(
                     "{}/{rel} belongs to no committed chunk (a write was interrupted)\n{resume}",
                     dir.display()
@@ -781,10 +783,7 @@ pub fn cli_merge(dir: &Path, study_file: Option<&Path>) -> Result<u8, String> {
     let file = study_file.map_or_else(|| PathBuf::from(&version.study_file), Path::to_path_buf);
     let study = load(&file)?;
     if study.hash != version.study_sha256 {
-        return Err(dataset::refuse_other(dir, &study, &version).replace(
-            "`--overwrite` replaces it",
-            "`stride run --overwrite` replaces it",
-        ));
+        return Err(dataset::refuse_other(dir, &study, &version));
     }
     // Refused at once while a shard still writes.
     let _lock = dataset::lock_slice(dir, &(0..study.run_count()))?;
