@@ -230,13 +230,16 @@ pub fn fill_checks(study: &Study, dir: &Path, rows: &mut [CheckRow]) -> io::Resu
             .iter()
             .filter(|&&r| cell("matched", r) == Some(Value::Bool(true)))
             .count() as f64;
+        let crate::study::spec::ExpectValue::Num(value) = e.value else {
+            continue;
+        };
         let tol = e
             .abs_tol
             .unwrap_or(0.0)
-            .max(e.rel_tol.unwrap_or(0.0) * e.value.abs());
+            .max(e.rel_tol.unwrap_or(0.0) * value.abs());
         row.got = (!selected.is_empty()).then_some(got);
         row.n = selected.len();
-        row.pass = row.got.is_some_and(|g| (g - e.value).abs() <= tol + 1e-12);
+        row.pass = row.got.is_some_and(|g| (g - value).abs() <= tol + 1e-12);
     }
     Ok(())
 }

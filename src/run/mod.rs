@@ -9,6 +9,7 @@
 pub mod calibrate;
 pub mod check;
 pub mod dataset;
+mod derived;
 pub mod pipeline;
 mod shard;
 #[macro_use]

@@ -80,6 +80,7 @@ struct RunsLayout {
     warnings: usize,
     uk_na_limit: Option<usize>,
     points: HashMap<String, PointColumns>,
+    derived: super::derived::DerivedColumns,
 }
 
 /// The identity columns every run row starts with, at these positions.
@@ -154,11 +155,17 @@ impl RunsLayout {
             }
         }
         schema.extend(super::verdicts::runs_columns(study));
+        // Checked at load: a study that got here compiles.
+        let derived = crate::study::derived::compile(study).unwrap_or_default();
+        schema.extend(derived.iter().map(|d| (d.name.clone(), F64)));
         let index = schema
             .iter()
             .enumerate()
             .map(|(i, (n, _))| (n.clone(), i))
             .collect();
+        let derived = super::derived::DerivedColumns::new(derived, &index, |name| {
+            PEDESTRIAN_COLUMNS.iter().position(|(_, n, _)| *n == name)
+        });
         RunsLayout {
             schema,
             index,
@@ -169,6 +176,7 @@ impl RunsLayout {
             warnings,
             uk_na_limit,
             points,
+            derived,
         }
     }
 
@@ -311,6 +319,7 @@ impl<'a> Pipeline<'a> {
                     put(row, Ped::Count, Value::U32(m.count));
                     put(row, Ped::Phase0, Value::F64(m.phase0_rad.to_degrees()));
                 }
+                self.runs.derived.fill(&mut run, &pedestrians);
                 let series = writer.map(SeriesWriter::finish).transpose().map(|spilled| {
                     spilled.flatten().map(|mut sp| {
                         mark_events(&mut sp, &s.events);

@@ -8,6 +8,7 @@ pub mod build;
 pub mod calibrate;
 pub mod check;
 pub(crate) mod correlate;
+pub mod derived;
 pub(crate) mod expr;
 pub mod guideline;
 pub mod inputs;
@@ -232,6 +233,8 @@ impl Study {
         let case_columns = cases.as_ref().map_or(&[][..], |c| &c.columns[..]);
         calibrate::check_columns(&spec, case_columns)
             .map_err(|(loc, key, msg)| err(loc, &key, msg))?;
+        derived::check_expect_columns(&spec, case_columns)
+            .map_err(|(loc, key, msg)| err(loc, &key, msg))?;
         // Check every listed value against its key's bound; give every varying param a slot
         // and keep the fixed values by path (expressions may read them).
         let mut slots = Vec::new();
@@ -297,6 +300,8 @@ impl Study {
             if !exprs.iter().any(|e| e.deps().any(reads))
                 && !ranges.iter().any(|r| r.deps().any(reads))
                 && !calibrate::reads_column(&spec, &v.name)
+                && !derived::reads_column(&spec.derived, &v.name)
+                && !derived::expect_reads_column(&spec.expect, &v.name)
             {
                 let msg = format!(
                     "case column `{}` names no parameter of the study, and no `expr` uses it",
@@ -347,6 +352,8 @@ impl Study {
         };
         check::validate(&study)?;
         calibrate::check(&study)?;
+        derived::compile(&study)?;
+        derived::check_expectations(&study)?;
         Ok(Study {
             load_s: start.elapsed().as_secs_f64(),
             ..study

@@ -53,6 +53,9 @@ pub struct StudySpec {
     /// Fit the free inputs to targets, case row by case row (`calibration.parquet`).
     #[serde(default)]
     pub calibrate: Option<super::calibrate::CalibrateSpec>,
+    /// Per-run metrics as expressions of the run's metrics and inputs (`runs/` columns).
+    #[serde(default)]
+    pub derived: BTreeMap<String, super::derived::DerivedSpec>,
 }
 
 /// Integrator settings (`solver:`).
@@ -676,8 +679,11 @@ pub struct ExpectSpec {
     /// `min`, `max`, `p95`, `p50`, … or `p_exceed_0_5`, …
     #[serde(default)]
     pub statistic: Option<super::statistic::Statistic>,
-    /// Published value.
-    pub value: f64,
+    /// Published value: a number, or `{ column: NAME }` for each case row's own value.
+    pub value: ExpectValue,
+    /// With `value: { column }`: the case rows that must be within tolerance (default all).
+    #[serde(default)]
+    pub rows: Option<u32>,
     /// Relative tolerance (fraction).
     #[serde(default)]
     pub rel_tol: Option<f64>,
@@ -692,4 +698,54 @@ pub struct ExpectSpec {
 /// Location helper for spanned values.
 pub fn loc_of<T>(s: &Spanned<T>) -> Loc {
     Loc::from(s.referenced)
+}
+
+/// An expectation's published value: one number, or a case column holding each row's.
+#[derive(Debug, JsonSchema)]
+#[serde(untagged)]
+pub enum ExpectValue {
+    /// One value for the selected runs.
+    Num(f64),
+    /// `{ column: NAME }`: each case row compared with its own value of this case column.
+    Column {
+        /// A case column (a plain name or a dotted path the cases set).
+        #[schemars(with = "String")]
+        column: Name,
+    },
+}
+
+impl<'de> Deserialize<'de> for ExpectValue {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{self, MapAccess, Visitor};
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = ExpectValue;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a number or { column: NAME }")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<ExpectValue, E> {
+                Ok(ExpectValue::Num(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<ExpectValue, E> {
+                Ok(ExpectValue::Num(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<ExpectValue, E> {
+                Ok(ExpectValue::Num(v as f64))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<ExpectValue, A::Error> {
+                match map.next_key::<String>()?.as_deref() {
+                    Some("column") => {
+                        let column = map.next_value::<Name>()?;
+                        if let Some(k) = map.next_key::<String>()? {
+                            return Err(de::Error::unknown_field(&k, &["column"]));
+                        }
+                        Ok(ExpectValue::Column { column })
+                    }
+                    Some(k) => Err(de::Error::unknown_field(k, &["column"])),
+                    None => Err(de::Error::custom("empty value map: write { column: NAME }")),
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
 }

@@ -14,6 +14,7 @@ mod bipedal_rigid;
 mod bipedal_surface;
 mod calibration;
 mod cli_errors;
+mod correlation;
 mod direction;
 mod expressions;
 mod fast_defaults;
