@@ -49,12 +49,9 @@ impl DerivedColumns {
     pub(super) fn fill(&self, row: &mut Cells, pedestrians: &[Cells]) {
         for (at, d, positions) in &self.items {
             let ped = d.pedestrian.and_then(|p| pedestrians.get(p as usize));
-            let value = d.eval(|input| {
-                let k = d.inputs.iter().position(|i| i == input)?;
-                match positions[k]? {
-                    Position::Run(p) => row.get(p).and_then(Value::as_f64),
-                    Position::Pedestrian(p) => ped?.get(p).and_then(Value::as_f64),
-                }
+            let value = d.eval(|k| match positions[k]? {
+                Position::Run(p) => row.get(p).and_then(Value::as_f64),
+                Position::Pedestrian(p) => ped?.get(p).and_then(Value::as_f64),
             });
             if let Some(v) = value {
                 row.set(*at, Value::F64(v));

@@ -537,7 +537,9 @@ pub fn finalize(
         .runs_schema()
         .iter()
         .map(|(n, _)| n.clone())
-        .filter(|n| n.starts_with("a_max_") || n.starts_with("a_rms_"))
+        .filter(|n| {
+            n.starts_with("a_max_") || n.starts_with("a_rms_") || study.spec.derived.contains_key(n)
+        })
         .collect();
     let mut summary = output::summary::SummaryBuilder::new(metrics);
     let mut failed = 0u64;

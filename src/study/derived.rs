@@ -81,10 +81,10 @@ pub struct Derived {
 }
 
 impl Derived {
-    /// The value from the value of each input (None when one is missing or the result is not
-    /// finite: the column is then null for that run).
-    pub fn eval(&self, value: impl Fn(&Input) -> Option<f64>) -> Option<f64> {
-        let vars: Option<Vec<f64>> = self.inputs.iter().map(value).collect();
+    /// The value from the value of each input, by its position in [`Derived::inputs`] (None
+    /// when one is missing or the result is not finite: the column is then null for that run).
+    pub fn eval(&self, value: impl Fn(usize) -> Option<f64>) -> Option<f64> {
+        let vars: Option<Vec<f64>> = (0..self.inputs.len()).map(value).collect();
         vars.map(|v| self.expr.eval(&v)).filter(|v| v.is_finite())
     }
 }

@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use stride::output::{Table, Value, read_dataset};
+use stride::output::{Table, Value, read_dataset, read_parquet};
 use stride::run::check::{CheckRow, compare, render};
 use stride::run::{RunOptions, Shard, run_study};
 use stride::study::Study;
@@ -47,6 +47,14 @@ fn scratch(name: &str) -> PathBuf {
 
 /// Run `text` (written into a scratch folder `name`); its study, runs and pedestrians.
 fn run(name: &str, text: &str) -> (Study, Table, Table) {
+    let (study, dir) = run_in(name, text);
+    let runs = read_dataset(&dir.join("runs")).unwrap();
+    let peds = read_dataset(&dir.join("pedestrians")).unwrap();
+    (study, runs, peds)
+}
+
+/// Run `text` in a scratch folder `name`; its study and output folder.
+fn run_in(name: &str, text: &str) -> (Study, PathBuf) {
     let dir = scratch(name);
     let path = dir.join("corr.yaml");
     std::fs::write(&path, text).unwrap();
@@ -62,9 +70,7 @@ fn run(name: &str, text: &str) -> (Study, Table, Table) {
     };
     let report = run_study(&study, &opts).unwrap();
     assert_eq!(report.failed, 0);
-    let runs = read_dataset(&report.dir.join("runs")).unwrap();
-    let peds = read_dataset(&report.dir.join("pedestrians")).unwrap();
-    (study, runs, peds)
+    (study, report.dir)
 }
 
 fn num(t: &Table, column: &str, r: usize) -> f64 {
@@ -98,6 +104,28 @@ fn derived_metric_is_its_expression_of_the_run() {
             num(&runs, "twice_speed", r),
             2.0 * num(&runs, "cohorts.w.speed", r)
         );
+    }
+}
+
+/// The summary holds each derived metric per case row, like a structure metric.
+#[test]
+fn derived_metric_is_summarised() {
+    let (_, dir) = run_in("summary", SMALL);
+    let runs = read_dataset(&dir.join("runs")).unwrap();
+    let summary = read_parquet(&dir.join("summary.parquet")).unwrap();
+    let text = |t: &Table, c: &str, r: usize| match &t.column(c).unwrap()[r] {
+        Some(Value::Str(s)) => s.clone(),
+        v => panic!("{c}: {v:?}"),
+    };
+    for r in 0..runs.len() {
+        let label = text(&runs, "case_label", r);
+        let row = (0..summary.len())
+            .find(|&s| {
+                text(&summary, "metric", s) == "err_pct" && text(&summary, "case_label", s) == label
+            })
+            .unwrap_or_else(|| panic!("no err_pct summary row for {label}"));
+        assert_eq!(num(&summary, "mean", row), num(&runs, "err_pct", r));
+        assert_eq!(num(&summary, "count", row), 1.0);
     }
 }
 
