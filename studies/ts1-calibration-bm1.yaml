@@ -31,6 +31,9 @@ scenarios:
 
 cases:
   csv: cases/table_a1_ts1.csv
+  # Not read by BM1: the E0 columns are BM2's (ts1-calibration-bm2.yaml); the ref_ columns are
+  # Table A.4's published calibration, carried into calibration.parquet to compare with.
+  carry: [e0_exp, e0_factor_min, e0_factor_max, ref_bm1_v, ref_bm1_xi, ref_bm2_v, ref_bm2_xi, ref_bm2_e0]
 
 calibrate:
   samples: 5000

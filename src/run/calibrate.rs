@@ -8,6 +8,8 @@ use super::check::CheckRow;
 use crate::output::{self, ColumnType, Provenance, Schema, Table, Value};
 use crate::study::Study;
 use crate::study::calibrate::{Target, Validity, free_inputs};
+use crate::study::param::Cell;
+use crate::study::visit::Variation;
 use std::collections::{BTreeMap, HashMap};
 use std::io;
 use std::path::Path;
@@ -144,6 +146,15 @@ pub fn table(study: &Study, dir: &Path) -> io::Result<Option<Table>> {
     ] {
         schema.push((name.into(), ty));
     }
+    let carried = case_columns(study);
+    for (path, cells) in &carried {
+        let ty = if cells.iter().all(|c| matches!(c, Cell::Num(_))) {
+            ColumnType::F64
+        } else {
+            ColumnType::Str
+        };
+        schema.push((path.clone(), ty));
+    }
     let mut out = Table::with_schema(&schema);
     for ((si, case), p) in &problems {
         let mut row: output::Row = vec![
@@ -172,9 +183,34 @@ pub fn table(study: &Study, dir: &Path) -> io::Result<Option<Table>> {
         row.push(("matched".into(), Value::Bool(matched)));
         row.push(("candidates".into(), Value::U64(p.candidates)));
         row.push(("valid_candidates".into(), Value::U64(p.valid)));
+        for (path, cells) in &carried {
+            row.push((path.clone(), super::cell_value(&cells[*case])));
+        }
         out.push(row);
     }
     Ok(Some(out))
+}
+
+/// The case columns a calibration passes on, with their value on each case row: the
+/// parameters the cases set (dotted paths: with the chosen free inputs, the whole parameter
+/// set of the row, for a chained study), then the `cases.carry` columns (published values to
+/// compare with, e.g. Table A.4's v, ξ and E0).
+fn case_columns(study: &Study) -> Vec<(String, Vec<Cell>)> {
+    let Some(cases) = &study.cases else {
+        return Vec::new();
+    };
+    let carry = study.spec.cases.as_ref().map_or(&[][..], |c| &c.carry[..]);
+    let params = cases.columns.iter().filter(|c| c.contains('.'));
+    params
+        .chain(carry.iter().map(|c| &c.value))
+        .filter_map(|name| {
+            let slot = study.slots.iter().find(|s| &s.path == name)?;
+            match &slot.variation {
+                Variation::Case(cells) => Some((name.clone(), cells.clone())),
+                _ => None,
+            }
+        })
+        .collect()
 }
 
 /// Write `calibration.parquet` into `dir` (with the provenance footer, durably) if the study

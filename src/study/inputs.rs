@@ -61,6 +61,15 @@ impl InputFiles {
         Ok(text)
     }
 
+    /// Read the file the study names `name` as bytes (a Parquet case table), and record its
+    /// content for the study hash.
+    pub fn read_bytes(&mut self, dir: &Path, name: &str) -> Result<Vec<u8>, String> {
+        let bytes = read_bytes(&dir.join(name))?;
+        self.digests
+            .insert(name.to_string(), Sha256::digest(&bytes).into());
+        Ok(bytes)
+    }
+
     /// The study hash, hex: the SHA-256 of the YAML text alone when the study reads no other
     /// file; otherwise of the text followed by each file's name and content digest, by name.
     pub fn hash(&self, text: &str) -> String {
@@ -79,6 +88,18 @@ impl InputFiles {
 /// The content of `path` as UTF-8 text, refusing anything but a regular file of at most
 /// [`Limits::file_bytes`]: a FIFO would block, a device (`/dev/zero`) never ends.
 pub fn read_text(path: &Path) -> Result<String, String> {
+    let bytes = read_bytes(path)?;
+    String::from_utf8(bytes).map_err(|e| {
+        format!(
+            "{} is not UTF-8 text (invalid byte at offset {})",
+            path.display(),
+            e.utf8_error().valid_up_to()
+        )
+    })
+}
+
+/// The content of `path`, with the refusals of [`read_text`] but any bytes.
+fn read_bytes(path: &Path) -> Result<Vec<u8>, String> {
     let shown = path.display();
     let meta = std::fs::metadata(path).map_err(|e| format!("cannot read {shown}: {e}"))?;
     if !meta.is_file() {
@@ -105,12 +126,7 @@ pub fn read_text(path: &Path) -> Result<String, String> {
     if bytes.len() as u64 > cap {
         return Err(too_big(bytes.len() as u64));
     }
-    String::from_utf8(bytes).map_err(|e| {
-        format!(
-            "{shown} is not UTF-8 text (invalid byte at offset {})",
-            e.utf8_error().valid_up_to()
-        )
-    })
+    Ok(bytes)
 }
 
 /// What a file that is not a regular file is, in words.

@@ -6,6 +6,7 @@
 
 pub mod build;
 pub mod calibrate;
+mod case_files;
 pub mod check;
 pub(crate) mod correlate;
 pub(crate) mod expr;
@@ -78,11 +79,20 @@ struct CaseOrigin {
     columns: Vec<(String, Loc)>,
     /// Per row, where each of its values is.
     cells: Vec<Vec<Loc>>,
+    /// The table's file when the errors point at the study instead (a Parquet file has no
+    /// lines): named in every message, with the row.
+    within: Option<String>,
+    /// Whether the table is a calibration's output (its plain columns may go unread).
+    calibration: bool,
 }
 
 impl CaseOrigin {
     /// An error at `loc` of the case table's file.
     fn error(&self, loc: Loc, key: &str, msg: impl Into<String>) -> StudyError {
+        let msg = match &self.within {
+            Some(file) => format!("{file}: {}", msg.into()),
+            None => msg.into(),
+        };
         StudyError::new(&self.file, loc, key, msg).with_source(&self.text)
     }
 
@@ -92,7 +102,10 @@ impl CaseOrigin {
         let loc = j.map_or(Loc::default(), |j| self.cells[row][j]);
         let label = labels
             .get(row)
-            .map_or(String::new(), |l| format!(" (case `{l}`)"));
+            .map_or(String::new(), |l| match &self.within {
+                Some(_) => format!(" (row {}, case `{l}`)", row + 1),
+                None => format!(" (case `{l}`)"),
+            });
         self.error(loc, path, format!("{msg}{label}"))
     }
 }
@@ -297,6 +310,11 @@ impl Study {
             if !exprs.iter().any(|e| e.deps().any(reads))
                 && !ranges.iter().any(|r| r.deps().any(reads))
                 && !calibrate::reads_column(&spec, &v.name)
+                && !origin.as_ref().is_some_and(|o| o.calibration)
+                && !spec
+                    .cases
+                    .as_ref()
+                    .is_some_and(|c| c.carry.iter().any(|k| k.value == v.name))
             {
                 let msg = format!(
                     "case column `{}` names no parameter of the study, and no `expr` uses it",
@@ -307,7 +325,7 @@ impl Study {
                     |o| o.error(v.loc, &v.name, msg.clone()),
                 );
                 return Err(at
-                    .help("write the dotted path of a value that is set in the study, e.g. cohorts.ts1.speed (the key must be present, even as a placeholder)"));
+                    .help("write the dotted path of a value that is set in the study, e.g. cohorts.ts1.speed (the key must be present, even as a placeholder), or list the column in `cases.carry` to keep it"));
             }
         }
         // Correlations join random slots; the sample count multiplies every scenario's runs.
@@ -863,6 +881,11 @@ fn load_cases(
     let Some(cases) = &spec.cases else {
         return Ok(None);
     };
+    let carry: Vec<(String, Loc)> = cases
+        .carry
+        .iter()
+        .map(|c| (c.value.clone(), spec::loc_of(c)))
+        .collect();
     // Inline rows: each value located at its row.
     let mut origin = CaseOrigin {
         file: path.to_path_buf(),
@@ -873,6 +896,8 @@ fn load_cases(
             .map(|c| (c.value.clone(), spec::loc_of(c)))
             .collect(),
         cells: Vec::new(),
+        within: None,
+        calibration: false,
     };
     let mut labels = Vec::new();
     let mut rows: Vec<Vec<CellSpec>> = Vec::new();
@@ -910,6 +935,8 @@ fn load_cases(
             text: csv_text,
             columns: Vec::new(),
             cells: Vec::new(),
+            within: None,
+            calibration: false,
         };
         let cerr = |line: u32, msg: String| origin.error(Loc { line, column: 1 }, "cases.csv", msg);
         let mut rdr = csv::Reader::from_reader(origin.text.as_bytes());
@@ -918,8 +945,9 @@ fn load_cases(
         for (i, rec) in rdr.records().enumerate() {
             records.push(rec.map_err(|e| cerr(i as u32 + 2, e.to_string()))?);
         }
-        // The `label` column names the rows; every other column is a key path.
-        let label_col = header.iter().position(|h| h == "label");
+        // The `label` (or `case_label`) column names the rows; every other column is a key
+        // path or a plain name.
+        let label_col = label_column(header.iter());
         // Column of each field on its line, 1-based (exact for unquoted fields).
         let columns_of = |rec: &csv::StringRecord| {
             let mut at = 1;
@@ -972,6 +1000,63 @@ fn load_cases(
             );
         }
     }
+    if let Some(name) = &cases.parquet {
+        if !origin.columns.is_empty() || cases.csv.is_some() {
+            return Err(StudyError::new(
+                path,
+                spec::loc_of(name),
+                "cases.parquet",
+                "give one of `columns` + `rows`, `csv` or `parquet`",
+            )
+            .with_source(text));
+        }
+        let at = spec::loc_of(name);
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let sheet = files
+            .read_bytes(dir, &name.value)
+            .and_then(case_files::read_parquet)
+            .map_err(|e| {
+                StudyError::new(path, at, "cases.parquet", format!("cases Parquet: {e}"))
+                    .with_source(text)
+                    .help("name a Parquet file relative to the study's folder, e.g. a calibration's `calibration.parquet`")
+            })?;
+        let label_col = label_column(sheet.header.iter().map(String::as_str));
+        let keep = |j: usize| Some(j) != label_col;
+        origin.within = Some(format!("in {}", dir.join(&name.value).display()));
+        origin.columns = (0..sheet.header.len())
+            .filter(|&j| keep(j))
+            .map(|j| (sheet.header[j].clone(), at))
+            .collect();
+        for (i, row) in sheet.rows.into_iter().enumerate() {
+            labels.push(label_col.map_or_else(
+                || i.to_string(),
+                |c| match &row[c] {
+                    CellSpec::Str(s) => s.clone(),
+                    CellSpec::Num(x) => x.to_string(),
+                },
+            ));
+            origin.cells.push(vec![at; origin.columns.len()]);
+            rows.push(
+                row.into_iter()
+                    .enumerate()
+                    .filter(|(j, _)| keep(*j))
+                    .map(|(_, c)| c)
+                    .collect(),
+            );
+        }
+    }
+    // A calibration's output: its bookkeeping columns are not case values of this study.
+    let names: Vec<&str> = origin.columns.iter().map(|c| c.0.as_str()).collect();
+    if case_files::is_calibration(&names) {
+        let kept: Vec<bool> = names
+            .iter()
+            .map(|n| !case_files::bookkeeping(n, &names))
+            .collect();
+        retain_kept(&mut origin.columns, &kept);
+        origin.cells.iter_mut().for_each(|c| retain_kept(c, &kept));
+        rows.iter_mut().for_each(|r| retain_kept(r, &kept));
+        origin.calibration = true;
+    }
     // Every row has one value per column.
     if rows.is_empty() {
         return Err(
@@ -998,14 +1083,18 @@ fn load_cases(
     let mut vars = Vec::new();
     for (j, (col, loc)) in columns.iter().enumerate() {
         let cells: Vec<CellSpec> = rows.iter().map(|v| v[j].clone()).collect();
+        let empty = cells
+            .iter()
+            .position(|c| matches!(c, CellSpec::Str(s) if s.is_empty()));
         let mut found = false;
         let mut failure = None;
         spec.visit("", Bound::NONE, &mut |p| {
             if p.path() == col {
                 found = true;
-                if let Err(e) = p.set_case(&cells) {
-                    failure = Some(e);
-                }
+                failure = match empty {
+                    Some(row) => Some((Some(row), "no value on this row (a calibration writes none for a row without a valid candidate)".to_string())),
+                    None => p.set_case(&cells).err(),
+                };
             }
         });
         match failure {
@@ -1032,9 +1121,43 @@ fn load_cases(
                 .help("write the dotted path of a value that is set in the study, e.g. cohorts.ts1.speed (the key must be present, even as a placeholder)"));
         }
     }
+    // A carried column is a plain column of the table.
+    for (name, loc) in &carry {
+        if !vars.iter().any(|v| &v.name == name) {
+            return Err(StudyError::new(
+                path,
+                *loc,
+                "cases.carry",
+                format!(
+                    "the cases have no plain column `{name}` to carry (they have: {})",
+                    vars.iter()
+                        .map(|v| v.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )
+            .with_source(text));
+        }
+    }
     let cases = Cases {
         labels,
         columns: columns.iter().map(|c| c.0.clone()).collect(),
     };
     Ok(Some((cases, vars, origin)))
+}
+
+/// Keep the items of `v` whose position is `true` in `kept`.
+fn retain_kept<T>(v: &mut Vec<T>, kept: &[bool]) {
+    let mut j = 0;
+    v.retain(|_| {
+        j += 1;
+        kept.get(j - 1).copied().unwrap_or(true)
+    });
+}
+
+/// The column that labels the rows: `label`, else `case_label`.
+fn label_column<'a>(header: impl Iterator<Item = &'a str> + Clone) -> Option<usize> {
+    case_files::LABELS
+        .iter()
+        .find_map(|l| header.clone().position(|h| h == *l))
 }

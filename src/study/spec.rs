@@ -626,10 +626,20 @@ pub struct CasesSpec {
     #[serde(default)]
     #[schemars(with = "Vec<CaseRowSpec>")]
     pub rows: Vec<Spanned<CaseRowSpec>>,
-    /// Or a CSV file: header = dotted paths (plus an optional `label`).
+    /// Or a CSV file: header = dotted paths (plus an optional `label` or `case_label`).
     #[serde(default)]
     #[schemars(with = "Option<String>")]
     pub csv: Option<Spanned<String>>,
+    /// Or a Parquet file, e.g. a calibration's `calibration.parquet`: its chosen inputs (dotted
+    /// paths) set the parameters, `case_label` names the rows.
+    #[serde(default)]
+    #[schemars(with = "Option<String>")]
+    pub parquet: Option<Spanned<String>>,
+    /// Plain case columns kept although nothing reads them (published values to compare
+    /// with): each is a `runs` column and, in a calibration, a `calibration.parquet` column.
+    #[serde(default)]
+    #[schemars(with = "Vec<String>")]
+    pub carry: Vec<Spanned<String>>,
 }
 
 /// One inline case row.

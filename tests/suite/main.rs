@@ -13,6 +13,7 @@ mod bipedal_ab4;
 mod bipedal_rigid;
 mod bipedal_surface;
 mod calibration;
+mod calibration_chain;
 mod cli_errors;
 mod direction;
 mod expressions;

@@ -119,6 +119,8 @@ const FIXED: &[&str] = &[
     "CasesSpec.columns",
     "CasesSpec.rows",
     "CasesSpec.csv",
+    "CasesSpec.parquet",
+    "CasesSpec.carry",
     "CaseRowSpec.label",
     "CaseRowSpec.values",
     "CorrelationSpec.between",
