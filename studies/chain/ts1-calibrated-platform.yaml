@@ -34,4 +34,3 @@ scenarios:
 
 cases:
   parquet: ../../results/ts1-calibration-bm1/calibration.parquet
-  carry: [ref_bm1_v, ref_bm1_xi]

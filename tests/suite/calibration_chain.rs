@@ -455,3 +455,51 @@ fn shipped_bm2_calibration_draws_inside_table_32_and_carries_table_a4() {
         }
     }
 }
+
+/// The shipped chain: `studies/chain/ts1-calibrated-platform.yaml` reads the output of
+/// `studies/ts1-calibration-bm1.yaml` where a run from the repository's root puts it
+/// (`results/…`, relative to the chained study's folder), and its rigid-ground runs give each
+/// row's calibrated f_s and DLF1 again, bit for bit (the calibration at three candidates a row,
+/// in a copy of the studies folder).
+#[test]
+fn shipped_chain_reads_the_bm1_calibration_and_repeats_its_gaits() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies");
+    let dir = scratch("shipped");
+    let studies = dir.join("studies");
+    std::fs::create_dir_all(studies.join("cases")).unwrap();
+    std::fs::create_dir_all(studies.join("chain")).unwrap();
+    let csv = std::fs::read_to_string(root.join("cases/table_a1_ts1.csv")).unwrap();
+    std::fs::write(studies.join("cases/table_a1_ts1.csv"), csv).unwrap();
+    let text = std::fs::read_to_string(root.join("ts1-calibration-bm1.yaml"))
+        .unwrap()
+        .replace("samples: 5000", "samples: 3");
+    let calibration = load(&studies, "ts1-calibration-bm1.yaml", &text);
+    run_study(&calibration, &opts(&dir.join("results"))).unwrap();
+    let chain = std::fs::read_to_string(root.join("chain/ts1-calibrated-platform.yaml")).unwrap();
+    let study = load(
+        &studies.join("chain"),
+        "ts1-calibrated-platform.yaml",
+        &chain,
+    );
+    assert_eq!(study.cases.as_ref().unwrap().labels.len(), 34);
+    let table = read_parquet(&dir.join("results/ts1-calibration-bm1/calibration.parquet")).unwrap();
+    let report = run_study(&study, &opts(&dir.join("results"))).unwrap();
+    let runs = read_dataset(&report.dir.join("runs")).unwrap();
+    let peds = read_dataset(&report.dir.join("pedestrians")).unwrap();
+    assert_eq!(runs.len(), 34 * 4);
+    let scenario = runs.column("scenario").unwrap();
+    let case = f64s(&runs, "case");
+    let chosen = table.column("run_id").unwrap();
+    for metric in ["fs", "dlf1"] {
+        let want = table.column(metric).unwrap();
+        let got = peds.column(metric).unwrap();
+        for r in (0..runs.len()).filter(|&r| scenario[r] == Some(Value::Str("rigid".into()))) {
+            let row = case[r] as usize;
+            if chosen[row].is_none() {
+                continue;
+            }
+            let bits = |v: &Option<Value>| v.as_ref().and_then(Value::as_f64).map(f64::to_bits);
+            assert_eq!(bits(&got[r]), bits(&want[row]), "{metric} of row {row}");
+        }
+    }
+}
