@@ -4,8 +4,23 @@
 
 use plotters::prelude::*;
 
-/// Figure size in pixels (width, height).
+/// Figure size in pixels (width, height), for a legend of up to [`LEGEND_ROWS`] rows; each
+/// further row makes the figure 20 px taller, so the data keeps its height.
 pub const SIZE: (u32, u32) = (760, 420);
+
+/// Legend rows a figure of [`SIZE`] holds above its data.
+pub const LEGEND_ROWS: usize = 4;
+
+/// Legend rows of `chart`: its lines, marks and the band entry.
+fn legend_rows(chart: &Chart) -> usize {
+    chart.lines.len() + chart.marks.len() + usize::from(!chart.bands.is_empty())
+}
+
+/// The size of `chart`'s figure, px.
+fn size(chart: &Chart) -> (u32, u32) {
+    let more = legend_rows(chart).saturating_sub(LEGEND_ROWS).min(40) as u32;
+    (SIZE.0, SIZE.1 + 20 * more)
+}
 
 /// Series colours, cycled (Tableau 10, readable on white and in grey print).
 const COLOURS: [RGBColor; 10] = [
@@ -142,32 +157,42 @@ pub fn render(chart: &Chart) -> Result<(String, Frame), String> {
         .flat_map(|l| l.points.iter().map(|p| p.1))
         .chain(chart.bars.iter().map(|b| b.2));
     let (lo, hi) = range(ys, chart.y_from_zero);
-    // Headroom for the legend (upper left), so it covers no data: about 22 px a row of a
-    // plot about 300 px high, at most as much again as the data.
-    let rows = chart.lines.len() + chart.marks.len() + usize::from(!chart.bands.is_empty());
-    let y = (
-        lo,
-        hi + (hi - lo) * (rows as f64 * 22.0 + 12.0).min(300.0) / 300.0,
-    );
+    // Headroom for the legend (upper left), so it covers no data: the box takes 20 px a row
+    // and 25 px of padding from the top of a plot `plot` px high (the figure less its margins,
+    // title and x label area), the data the rest; at most three times the data's height.
+    let plot = f64::from(size(chart).1) - 52.0 - f64::from(x_label_area(chart));
+    let legend = legend_rows(chart) as f64 * 20.0 + 25.0;
+    let share = (legend / (plot - legend).max(plot / 4.0)).min(3.0);
+    let y = (lo, hi + (hi - lo) * share);
     let mut svg = String::new();
-    let frame = draw(chart, x, y, &mut svg).map_err(|e| format!("drawing a figure: {e}"))?;
+    let frame = draw(chart, x, y, hi, &mut svg).map_err(|e| format!("drawing a figure: {e}"))?;
     Ok((svg, frame))
+}
+
+/// Many category names are set upright so they do not overlap.
+fn upright(chart: &Chart) -> bool {
+    chart.categories.as_ref().is_some_and(|c| c.len() > 6)
+}
+
+/// Height of the x label area, px: room for upright category names.
+fn x_label_area(chart: &Chart) -> u32 {
+    if upright(chart) { 150 } else { 46 }
 }
 
 fn draw(
     chart: &Chart,
     x: (f64, f64),
     y: (f64, f64),
+    data_top: f64,
     svg: &mut String,
 ) -> Result<Frame, Box<dyn std::error::Error>> {
-    let root = SVGBackend::with_string(svg, SIZE).into_drawing_area();
+    let root = SVGBackend::with_string(svg, size(chart)).into_drawing_area();
     root.fill(&WHITE)?;
-    // Many category names are set upright so they do not overlap.
-    let upright = chart.categories.as_ref().is_some_and(|c| c.len() > 6);
+    let upright = upright(chart);
     let mut ctx = ChartBuilder::on(&root)
         .caption(&chart.title, ("sans-serif", 21))
         .margin(12)
-        .x_label_area_size(if upright { 150 } else { 46 })
+        .x_label_area_size(x_label_area(chart))
         .y_label_area_size(64)
         .build_cartesian_2d(x.0..x.1, y.0..y.1)?;
     let categories = chart.categories.clone();
@@ -182,7 +207,14 @@ fn draw(
         }
         None => tick(*v),
     };
-    let y_fmt = |v: &f64| tick(*v);
+    // No y numbers in the legend's headroom: the axis reads as far as the data goes.
+    let y_fmt = |v: &f64| {
+        if *v > data_top {
+            String::new()
+        } else {
+            tick(*v)
+        }
+    };
     let mut mesh = ctx.configure_mesh();
     mesh.x_desc(&chart.x_label)
         .y_desc(&chart.y_label)
@@ -233,9 +265,15 @@ fn draw(
                     .map(|p| Circle::new(*p, 3, c.mix(0.7).filled())),
             )?
         };
-        anno.label(&l.label).legend(move |(px, py)| {
-            PathElement::new(vec![(px, py), (px + 18, py)], c.stroke_width(2))
-        });
+        // The legend key looks like the series: a line, or a dot for a scatter.
+        if l.line {
+            anno.label(&l.label).legend(move |(px, py)| {
+                PathElement::new(vec![(px, py), (px + 18, py)], c.stroke_width(2))
+            });
+        } else {
+            anno.label(&l.label)
+                .legend(move |(px, py)| Circle::new((px + 9, py), 4, c.mix(0.7).filled()));
+        }
         if l.line && l.markers {
             ctx.draw_series(l.points.iter().map(|p| Circle::new(*p, 3, c.filled())))?;
         }
