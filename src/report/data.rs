@@ -361,3 +361,61 @@ pub fn scenarios_of(dir: &Path, runs: &[&str]) -> Result<BTreeMap<String, String
     }
     Ok(out)
 }
+
+/// A walker on a moving or coupled surface (a `pedestrians/` row with a `td_phase`), with
+/// the group of its run.
+#[derive(Clone, Debug)]
+pub struct SurfaceWalker {
+    /// Its run's scenario, case and grid coordinates (from `runs/`).
+    pub group: Group,
+    /// Cohort.
+    pub cohort: String,
+    /// Circular mean of the surface phase at the steady touch-downs, degrees.
+    pub td_phase: f64,
+    /// First-harmonic DLF.
+    pub dlf1: Option<f64>,
+}
+
+/// The walkers with a `td_phase` in `pedestrians/`, each joined by `run_id` to its run's
+/// group in `runs/` (`keys`: the summary's key columns). Only the columns needed are read.
+pub fn surface_walkers(dir: &Path, keys: &[String]) -> Result<Vec<SurfaceWalker>, String> {
+    let io = |t: &str| {
+        let shown = dir.join(t).display().to_string();
+        move |e: std::io::Error| format!("{shown}: {e}")
+    };
+    let mut rows = Vec::new();
+    for (_, path) in output::part_files(&dir.join("pedestrians")).map_err(io("pedestrians"))? {
+        let only = ["run_id", "cohort", "td_phase", "dlf1"];
+        let t = output::read_parquet_columns(&path, Some(&only)).map_err(io("pedestrians"))?;
+        for r in 0..t.len() {
+            if let (Some(id), Some(td)) = (str_at(&t, "run_id", r), f64_at(&t, "td_phase", r)) {
+                let cohort = str_at(&t, "cohort", r).unwrap_or_default();
+                rows.push((id, cohort, td, f64_at(&t, "dlf1", r)));
+            }
+        }
+    }
+    if rows.is_empty() {
+        return Ok(Vec::new());
+    }
+    let wanted: std::collections::BTreeSet<&str> = rows.iter().map(|r| r.0.as_str()).collect();
+    let mut groups: BTreeMap<String, Group> = BTreeMap::new();
+    for (_, path) in output::part_files(&dir.join("runs")).map_err(io("runs"))? {
+        let t = output::read_parquet(&path).map_err(io("runs"))?;
+        for r in 0..t.len() {
+            if let Some(id) = str_at(&t, "run_id", r).filter(|id| wanted.contains(id.as_str())) {
+                groups.insert(id, group_at(&t, keys, r));
+            }
+        }
+    }
+    Ok(rows
+        .into_iter()
+        .filter_map(|(id, cohort, td_phase, dlf1)| {
+            Some(SurfaceWalker {
+                group: groups.get(&id)?.clone(),
+                cohort,
+                td_phase,
+                dlf1,
+            })
+        })
+        .collect())
+}

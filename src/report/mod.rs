@@ -11,6 +11,7 @@
 pub mod chart;
 pub mod data;
 mod sections;
+mod surface;
 
 use crate::run::{check, dataset};
 use crate::study::Study;
@@ -46,6 +47,8 @@ pub struct Report {
     pub html: String,
     /// Every figure on it, in page order.
     pub figures: Vec<Figure>,
+    /// What the page had to leave out, and why (e.g. the study file is gone).
+    pub warnings: Vec<String>,
 }
 
 /// A section of the page: heading, HTML body, figures.
@@ -147,20 +150,48 @@ pub fn escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// The study a dataset was written from, if its file is still there unchanged (for the
-/// expectations and the structure length); else why not.
+/// The study a dataset was written from (for its description, the expectations and the
+/// structure length), else why not. The dataset names the file as the run was given it, often
+/// relative to the folder the run started in, which the dataset does not record; so the file
+/// is looked for as named (from where `stride report` runs), then below each folder above the
+/// dataset (a run in a project folder writes `results/<study>/` below it). Only a file whose
+/// SHA-256 (with the files it reads) is the dataset's is taken.
 fn study_of(dir: &Path) -> Result<Study, String> {
     let version = dataset::read_version(dir)?
         .ok_or_else(|| format!("{} has no {}/study.json", dir.display(), dataset::META))?;
-    let study = Study::load(Path::new(&version.study_file))
-        .map_err(|_| format!("the study file {} cannot be read", version.study_file))?;
-    if study.hash != version.study_sha256 {
-        return Err(format!(
-            "the study file {} changed since the dataset was written",
-            version.study_file
-        ));
+    let named = Path::new(&version.study_file);
+    let mut places = vec![named.to_path_buf()];
+    if named.is_relative()
+        && let Ok(abs) = dir.canonicalize()
+    {
+        places.extend(abs.ancestors().skip(1).map(|a| a.join(named)));
     }
-    Ok(study)
+    let mut other = None;
+    for place in places.iter().filter(|p| p.is_file()) {
+        match Study::load(place) {
+            Ok(study) if study.hash == version.study_sha256 => return Ok(study),
+            Ok(_) => other.get_or_insert_with(|| {
+                format!(
+                    "the study file {} changed since the dataset was written (its SHA-256 is not the dataset's {})",
+                    place.display(),
+                    version.study_sha256.get(..12).unwrap_or("")
+                )
+            }),
+            Err(_) => other.get_or_insert_with(|| {
+                format!(
+                    "the study file {} no longer loads (`stride validate` it)",
+                    place.display()
+                )
+            }),
+        };
+    }
+    Err(other.unwrap_or_else(|| {
+        format!(
+            "the study file {} is not found (looked for from here and below each folder above {})",
+            version.study_file,
+            dir.display()
+        )
+    }))
 }
 
 /// Build the report of the finished dataset in `dir` (`<out>/<study>/`).
@@ -177,7 +208,7 @@ pub fn build(dir: &Path) -> Result<Report, String> {
     let (summary, keys) = data::summary(dir)?;
     let mut figs = Figures::default();
     let mut sections = vec![
-        sections::header(&manifest, study.as_ref().ok()),
+        sections::header(&manifest, &study),
         sections::expectations(dir, &study)?,
         sections::result_table(dir, crate::run::verdicts::FILE, "Guideline verdicts")?,
         sections::result_table(dir, crate::run::calibrate::FILE, "Calibration")?,
@@ -185,9 +216,18 @@ pub fn build(dir: &Path) -> Result<Report, String> {
     sections.push(sections::grid(&summary, &mut figs)?);
     sections.push(sections::monte_carlo(dir, &summary, &keys, &mut figs)?);
     sections.push(sections::gait(dir, &mut figs)?);
+    sections.push(surface::surface(dir, &keys, &mut figs)?);
     sections.push(sections::recorded(dir, study.as_ref().ok(), &mut figs)?);
     let name = manifest["study"].as_str().unwrap_or("study");
-    Ok(page(name, sections, &figs.left_out))
+    let mut report = page(name, sections, &figs.left_out);
+    if let Err(why) = &study {
+        report.warnings.push(format!(
+            "{}: {why}; the page leaves out {}.\n  = help: run `stride report` from the folder the run started in, or put the study file back unchanged",
+            dir.display(),
+            sections::NEEDS_STUDY
+        ));
+    }
+    Ok(report)
 }
 
 fn page(name: &str, sections: Vec<Section>, left_out: &[String]) -> Report {
@@ -242,7 +282,11 @@ fn page(name: &str, sections: Vec<Section>, left_out: &[String]) -> Report {
         "<footer>Written by stride {} from the dataset's Parquet tables; self-contained (inline SVG, no script, no external resource).</footer>\n</body>\n</html>\n",
         env!("CARGO_PKG_VERSION")
     );
-    Report { html, figures }
+    Report {
+        html,
+        figures,
+        warnings: Vec::new(),
+    }
 }
 
 /// An SVG document as inline HTML: without its XML declaration and namespace (HTML gives
@@ -263,6 +307,9 @@ figure{margin:1.5em 0}figure svg{max-width:100%;height:auto}figcaption{font-size
 /// with `svg`, each figure as `<svg>/<NN>-<id>.svg`.
 pub fn cli_report(dir: &Path, out: Option<&Path>, svg: Option<&Path>) -> Result<u8, String> {
     let report = build(dir)?;
+    for w in &report.warnings {
+        eprintln!("warning: {w}");
+    }
     let out = out.map_or_else(|| dir.join("report.html"), Path::to_path_buf);
     write(&out, &report, svg)?;
     crate::run::stdout::print(format_args!(

@@ -9,15 +9,31 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// Header: the manifest's provenance and run counts.
-pub(super) fn header(m: &serde_json::Value, study: Option<&Study>) -> Section {
+/// What the page shows only with the study file at hand.
+pub(super) const NEEDS_STUDY: &str =
+    "the study's description, the expectations and the shaded on-structure window";
+
+/// Header: the manifest's provenance and run counts (and, without the study file, what is
+/// left out and why).
+pub(super) fn header(m: &serde_json::Value, study: &Result<Study, String>) -> Section {
     let s = |k: &str| m[k].as_str().unwrap_or("-").to_string();
     let n = |k: &str| m[k].as_f64();
     let runs = n("runs").unwrap_or(0.0);
     let failed = n("failed").unwrap_or(0.0);
     let mut body = String::new();
-    if let Some(d) = study.and_then(|s| s.spec.description.as_deref()) {
-        let _ = writeln!(body, "<p>{}</p>", escape(d.trim()));
+    match study {
+        Ok(st) => {
+            if let Some(d) = st.spec.description.as_deref() {
+                let _ = writeln!(body, "<p>{}</p>", escape(d.trim()));
+            }
+        }
+        Err(why) => {
+            let _ = writeln!(
+                body,
+                "<p class=\"note\">Left out: {NEEDS_STUDY}, because {}.</p>",
+                escape(why)
+            );
+        }
     }
     let rows = [
         ("study", s("study")),
@@ -132,10 +148,9 @@ fn axes(rows: &[SummaryRow]) -> Vec<String> {
     seen
 }
 
-/// The x position of each coordinate on `axis`: numbers as they are; labels as 0, 1, … in
+/// The x position of each coordinate on one axis: numbers as they are; labels as 0, 1, … in
 /// order of appearance, with their names.
-fn positions(rows: &[&SummaryRow], axis: &str) -> (Vec<Option<f64>>, Option<Vec<String>>) {
-    let coords: Vec<Option<Coord>> = rows.iter().map(|r| r.group.at(axis)).collect();
+pub(super) fn positions(coords: &[Option<Coord>]) -> (Vec<Option<f64>>, Option<Vec<String>>) {
     if coords.iter().flatten().all(|c| matches!(c, Coord::Num(_))) {
         let xs = coords
             .iter()
@@ -165,7 +180,8 @@ fn positions(rows: &[&SummaryRow], axis: &str) -> (Vec<Option<f64>>, Option<Vec<
 
 /// Lines of `stat` of `rows` against `axis`, one per group with that axis left out.
 fn lines_against(rows: &[&SummaryRow], axis: &str, stat: &str) -> (Vec<Line>, Option<Vec<String>>) {
-    let (xs, categories) = positions(rows, axis);
+    let coords: Vec<Option<Coord>> = rows.iter().map(|r| r.group.at(axis)).collect();
+    let (xs, categories) = positions(&coords);
     let mut lines: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     for (r, x) in rows.iter().zip(xs) {
         let (Some(x), Some(y)) = (x, r.stats.get(stat)) else {

@@ -489,3 +489,187 @@ fn figures_are_capped_at_sixty() {
         "no note of the figures left out"
     );
 }
+
+/// The SVG elements a figure draws before its legend box (the data) and in it (the legend
+/// keys): the legend is the last thing drawn, on a white box.
+fn split_legend(svg: &str) -> (&str, &str) {
+    let at = svg
+        .find("opacity=\"0.85\" fill=\"#FFFFFF\"")
+        .expect("a legend box");
+    svg.split_at(at)
+}
+
+/// Every data point of `(x, y)` has its own marker in `fig` within a pixel, and there are
+/// no other markers.
+fn assert_markers(fig: &Fig, want: &[(f64, f64)], what: &str) {
+    let (data, _) = split_legend(&fig.svg);
+    let only = Fig {
+        svg: data.to_string(),
+        ..*fig
+    };
+    let mut got = only.markers();
+    assert_eq!(got.len(), want.len(), "{what}: one marker per value");
+    let (dx, dy) = fig.pixel();
+    for w in want {
+        let i = got
+            .iter()
+            .position(|g| (g.0 - w.0).abs() <= dx && (g.1 - w.1).abs() <= dy)
+            .unwrap_or_else(|| panic!("{what}: no marker at {w:?} (±{dx}, ±{dy})"));
+        got.swap_remove(i);
+    }
+}
+
+/// TD phase on a moving surface (Figs. 79–80): `td_phase` of every walker on the platform
+/// against the surface phase at the first touch-down (a grid axis), and DLF1 likewise
+/// (Figs. 83–85), the plotted points being the `pedestrians/` values; a study on rigid ground
+/// has no such figure.
+#[test]
+fn td_phase_on_moving_surfaces_is_plotted_from_pedestrians() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = run_with_report(
+        tmp.path(),
+        Path::new("studies/moving-surface-phase.yaml"),
+        &[],
+    );
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    no_url(&html);
+    let runs = stride::output::read_dataset(&dir.join("runs")).unwrap();
+    let peds = stride::output::read_dataset(&dir.join("pedestrians")).unwrap();
+    let axis = "structures.platform.surface.sine.phase";
+    let phase_of: std::collections::BTreeMap<String, f64> = (0..runs.len())
+        .filter_map(|r| {
+            let Some(Value::Str(id)) = &runs.column("run_id").unwrap()[r] else {
+                return None;
+            };
+            let p = runs.column(axis).unwrap()[r].as_ref()?.as_f64()?;
+            Some((id.clone(), p))
+        })
+        .collect();
+    for (column, id) in [
+        ("td_phase", format!("surface-td_phase-{axis}")),
+        ("dlf1", format!("surface-dlf1-{axis}")),
+    ] {
+        let want: Vec<(f64, f64)> = (0..peds.len())
+            .filter_map(|r| {
+                let Some(Value::Str(id)) = &peds.column("run_id").unwrap()[r] else {
+                    return None;
+                };
+                peds.column("td_phase").unwrap()[r].as_ref()?;
+                let v = peds.column(column).unwrap()[r].as_ref()?.as_f64()?;
+                Some((*phase_of.get(id)?, v))
+            })
+            .collect();
+        assert_eq!(
+            want.len(),
+            36,
+            "three platform scenarios × 12 surface motions"
+        );
+        let fig = figure(&html, &id);
+        assert_markers(&fig, &want, column);
+        let texts = texts(&fig.svg);
+        assert!(
+            texts.iter().any(|t| t.starts_with(column)),
+            "{column}: axis label: {texts:?}"
+        );
+        let caption = &html[html[..].find(&format!("<figure id=\"{id}\"")).unwrap()..];
+        let caption =
+            &caption[caption.find("<figcaption>").unwrap()..caption.find("</figcaption>").unwrap()];
+        assert!(
+            caption.contains(&format!("column {column}")) && caption.contains(axis),
+            "{caption}"
+        );
+    }
+    let rigid = run_with_report(
+        &tmp.path().join("rigid"),
+        Path::new("studies/vsimulator-ts1-calibrated.yaml"),
+        &[],
+    );
+    let html = std::fs::read_to_string(rigid.join("report.html")).unwrap();
+    assert!(html.contains("<figure id=\"gait-dlf1-fs\""));
+    assert!(
+        !html.contains("<figure id=\"surface-"),
+        "a TD-phase figure on rigid ground"
+    );
+}
+
+/// A scatter's legend key is a dot in the series' colour, not a line (DLF1 against f_s).
+#[test]
+fn scatter_legends_show_a_dot() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = run_with_report(tmp.path(), Path::new("studies/bm1-aberfeldy.yaml"), &[]);
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    let fig = figure(&html, "gait-dlf1-fs");
+    let (data, legend) = split_legend(&fig.svg);
+    assert!(
+        tags(legend, "polyline").is_empty(),
+        "legend keys drawn as lines: {legend}"
+    );
+    let colours = |s: &str| {
+        let mut c: Vec<String> = tags(s, "circle")
+            .iter()
+            .map(|t| attr(t, "fill").unwrap().to_string())
+            .collect();
+        c.sort();
+        c.dedup();
+        c
+    };
+    let keys = tags(legend, "circle");
+    assert_eq!(keys.len(), 2, "one dot per cohort: {legend}");
+    assert_eq!(
+        colours(legend),
+        colours(data),
+        "legend dots in the series' colours"
+    );
+}
+
+/// The report finds the study the dataset was written from without the run's working folder
+/// (the manifest's `study_file` is relative to it), checking its SHA-256; with the file gone it
+/// warns, on standard error and on the page, and leaves out only what needs the study.
+#[test]
+fn report_finds_the_study_from_elsewhere_or_says_it_is_gone() {
+    let tmp = tempfile::tempdir().unwrap();
+    let proj = tmp.path().join("proj");
+    std::fs::create_dir_all(proj.join("studies")).unwrap();
+    std::fs::copy(
+        "studies/zlotnicka-group.yaml",
+        proj.join("studies/fig45-copy.yaml"),
+    )
+    .unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_stride"))
+        .current_dir(&proj)
+        .args(["run", "studies/fig45-copy.yaml", "-o", "results"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let dir = proj.join("results/zlotnicka-group");
+    let page = tmp.path().join("page.html");
+    let report = || {
+        let o = stride(&[
+            "report",
+            dir.to_str().unwrap(),
+            "-o",
+            page.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        (
+            std::fs::read_to_string(&page).unwrap(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let (html, err) = report();
+    assert!(html.contains("4 of 4 expectation(s) met"), "{err}");
+    assert!(html.contains("Fig. 45"), "the description is on the page");
+    std::fs::rename(
+        proj.join("studies/fig45-copy.yaml"),
+        proj.join("studies/moved.yaml"),
+    )
+    .unwrap();
+    let (html, err) = report();
+    assert!(
+        err.contains("warning:") && err.contains("studies/fig45-copy.yaml"),
+        "{err}"
+    );
+    assert!(!html.contains("expectation(s) met"));
+    assert!(html.contains("studies/fig45-copy.yaml") && html.contains("not found"));
+    assert_eq!(html.matches("<figure id=").count(), 3, "the figures stay");
+}
