@@ -629,15 +629,15 @@ fn scatter_legends_show_a_dot() {
 fn report_finds_the_study_from_elsewhere_or_says_it_is_gone() {
     let tmp = tempfile::tempdir().unwrap();
     let proj = tmp.path().join("proj");
-    std::fs::create_dir_all(proj.join("studies")).unwrap();
+    std::fs::create_dir_all(proj.join("inputs")).unwrap();
     std::fs::copy(
         "studies/zlotnicka-group.yaml",
-        proj.join("studies/fig45-copy.yaml"),
+        proj.join("inputs/fig45-copy.yaml"),
     )
     .unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_stride"))
         .current_dir(&proj)
-        .args(["run", "studies/fig45-copy.yaml", "-o", "results"])
+        .args(["run", "inputs/fig45-copy.yaml", "-o", "results"])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -660,16 +660,16 @@ fn report_finds_the_study_from_elsewhere_or_says_it_is_gone() {
     assert!(html.contains("4 of 4 expectation(s) met"), "{err}");
     assert!(html.contains("Fig. 45"), "the description is on the page");
     std::fs::rename(
-        proj.join("studies/fig45-copy.yaml"),
-        proj.join("studies/moved.yaml"),
+        proj.join("inputs/fig45-copy.yaml"),
+        proj.join("inputs/moved.yaml"),
     )
     .unwrap();
     let (html, err) = report();
     assert!(
-        err.contains("warning:") && err.contains("studies/fig45-copy.yaml"),
+        err.contains("warning:") && err.contains("inputs/fig45-copy.yaml"),
         "{err}"
     );
     assert!(!html.contains("expectation(s) met"));
-    assert!(html.contains("studies/fig45-copy.yaml") && html.contains("not found"));
+    assert!(html.contains("inputs/fig45-copy.yaml") && html.contains("not found"));
     assert_eq!(html.matches("<figure id=").count(), 3, "the figures stay");
 }
