@@ -109,9 +109,10 @@ enum Command {
     /// experimental gait and model parameters: OUT/crossings.parquet (f_s, v, DLF1–4, L_p,
     /// k_leg, E0, θ0 per crossing) and OUT/steps.parquet. See docs/records.md.
     Gait {
-        /// Record files, one crossing each (.c3d or .csv).
+        /// Record files, one crossing each (.c3d or .csv), after the configuration's `files:`.
         records: Vec<PathBuf>,
-        /// The layout YAML: plates per foot, marker names, subject, scenario.
+        /// The layout YAML (plates per foot, marker names, subject, scenario, vibrating
+        /// platform, record files), or a study whose `records:` key holds it.
         #[arg(long)]
         config: Option<PathBuf>,
         /// Output folder.

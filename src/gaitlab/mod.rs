@@ -7,6 +7,7 @@
 //! along the walkway and z up); nothing here reads a file.
 
 pub mod filter;
+mod platform;
 mod process;
 
 pub use process::{fit_scenario_stiffness, process};
@@ -68,6 +69,18 @@ pub struct Trial {
     pub marker_rate_hz: f64,
     /// Marker trajectories.
     pub markers: Markers,
+    /// How the platform under the plates moved (a vibrating floor), or `None` (rigid).
+    pub platform: Option<PlatformMotion>,
+}
+
+/// A vibrating platform's vertical motion as recorded (upward positive).
+#[derive(Clone, Debug, PartialEq)]
+pub enum PlatformMotion {
+    /// An accelerometer on the platform, m/s², at the force rate.
+    Acceleration(Vec<f64>),
+    /// The heights of one or more platform markers, m, at the marker rate (NaN where not
+    /// seen): their mean is filtered like every marker (6 Hz) and differentiated twice.
+    Markers(Vec<Vec<f64>>),
 }
 
 /// How a trial is processed: which plates a foot treads on, the subject and the scenario.
@@ -92,6 +105,9 @@ pub struct Setup {
     /// A touch-down (toe-off) counts as confirmed when the heel or toe (the toe) is within this
     /// height of its lowest position in the record, m (Fig. 34).
     pub contact_height_m: f64,
+    /// A vibrating floor: each plate's mass above its sensors, kg (index as
+    /// [`Trial::plates`]), whose inertial force is subtracted; `None`: a rigid floor.
+    pub plate_mass_kg: Option<Vec<f64>>,
 }
 
 impl Default for Setup {
@@ -105,6 +121,7 @@ impl Default for Setup {
             offset_window_s: 0.25,
             floor_z_m: 0.0,
             contact_height_m: 0.05,
+            plate_mass_kg: None,
         }
     }
 }

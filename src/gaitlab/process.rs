@@ -2,6 +2,7 @@
 //! the line spectrum of the repeated record, and the per-step leg fits.
 
 use super::filter::{Butterworth, at_time, resample};
+use super::platform::Motion;
 use super::{
     Crossing, Figures, MIN_VALID_STEPS, PROCESS_RATE_HZ, Setup, Side, Step, Track, Trial,
     r2_threshold,
@@ -14,6 +15,11 @@ const COM_ABOVE_HIPS_M: f64 = 0.10;
 
 /// Step frequencies searched for the spectrum's peak, Hz.
 const FS_RANGE_HZ: (f64, f64) = (1.0, 3.5);
+
+/// The peak is searched within this fraction of the touch-down cadence either side: on a
+/// vibrating floor the body's bounce on its legs (2.8 Hz for an undamped BM1 on the 1.60 Hz
+/// platform) can outgrow the step line.
+const CADENCE_BAND: f64 = 0.2;
 
 /// Signals on the common 100 Hz grid, x along the walking direction.
 struct Grid {
@@ -28,6 +34,10 @@ struct Grid {
     /// Total vertical GRF at the force rate, N, and that rate, Hz: the spectrum's source.
     total_native: Vec<f64>,
     native_rate_hz: f64,
+    /// The floor's height at rest, m, and a vibrating platform's displacement from it on the
+    /// grid (empty on a rigid floor).
+    floor_z_m: f64,
+    platform_m: Vec<f64>,
 }
 
 impl Grid {
@@ -37,6 +47,23 @@ impl Grid {
 
     fn com_at(&self, t_s: f64) -> [f64; 2] {
         pair_at(&self.com, t_s)
+    }
+
+    /// Height of the floor (a foot on it) at grid sample `k`.
+    fn floor(&self, k: usize) -> f64 {
+        match self.platform_m.get(k) {
+            Some(d) => self.floor_z_m + d,
+            None => self.floor_z_m,
+        }
+    }
+
+    /// Height of the floor at `t_s`.
+    fn floor_at(&self, t_s: f64) -> f64 {
+        if self.platform_m.is_empty() {
+            self.floor_z_m
+        } else {
+            self.floor_z_m + at_time(&self.platform_m, 0.0, PROCESS_RATE_HZ, t_s)
+        }
     }
 
     /// CoM velocity at `t_s` by a central difference over one grid interval each side.
@@ -67,8 +94,19 @@ fn pair_at(track: &[[f64; 2]], t_s: f64) -> [f64; 2] {
 /// figures.
 pub fn process(trial: &Trial, setup: &Setup) -> Result<Crossing, String> {
     check(trial, setup)?;
-    let (fz_native, fx_native) = foot_forces(trial, setup)?;
-    let grid = to_grid(trial, &fz_native, &fx_native)?;
+    let n = force_samples(trial)?;
+    let motion = match (&trial.platform, &setup.plate_mass_kg) {
+        (Some(m), Some(_)) => Some(Motion::new(trial, m, n)?),
+        (None, Some(_)) => {
+            return Err(
+                "the floor is vibrating (`platform:` in the configuration) but the record has no platform motion"
+                    .into(),
+            );
+        }
+        _ => None,
+    };
+    let (fz_native, fx_native) = foot_forces(trial, setup, n, motion.as_ref())?;
+    let grid = to_grid(trial, setup, &fz_native, &fx_native, motion.as_ref())?;
     let mut events = Vec::new();
     for side in Side::BOTH {
         let i = side as usize;
@@ -121,9 +159,8 @@ fn check(trial: &Trial, setup: &Setup) -> Result<(), String> {
 /// One signal per foot, left then right.
 type PerFoot = [Vec<f64>; 2];
 
-/// Each foot's vertical and longitudinal force at the force rate: each plate less its offset,
-/// summed over the foot's plates, low-passed (4th order, 24 Hz, zero phase).
-fn foot_forces(trial: &Trial, setup: &Setup) -> Result<(PerFoot, PerFoot), String> {
+/// Force samples every plate has (at least 4).
+fn force_samples(trial: &Trial) -> Result<usize, String> {
     let n = trial
         .plates
         .iter()
@@ -133,6 +170,19 @@ fn foot_forces(trial: &Trial, setup: &Setup) -> Result<(PerFoot, PerFoot), Strin
     if n < 4 {
         return Err(format!("the force record has {n} samples"));
     }
+    Ok(n)
+}
+
+/// Each foot's vertical and longitudinal force at the force rate: each plate less its offset,
+/// summed over the foot's plates, low-passed (4th order, 24 Hz, zero phase). On a vibrating
+/// floor each plate's vertical signal first loses its mass above the sensors times the
+/// platform's acceleration, and the offset is the mean of what is left (centring).
+fn foot_forces(
+    trial: &Trial,
+    setup: &Setup,
+    n: usize,
+    motion: Option<&Motion>,
+) -> Result<(PerFoot, PerFoot), String> {
     let window = ((setup.offset_window_s * trial.force_rate_hz).round() as usize).clamp(1, n);
     let filter = Butterworth::low_pass(4, 24.0, trial.force_rate_hz)?;
     let mut fz = [vec![0.0; n], vec![0.0; n]];
@@ -140,8 +190,18 @@ fn foot_forces(trial: &Trial, setup: &Setup) -> Result<(PerFoot, PerFoot), Strin
     for (foot, plates) in setup.feet.iter().enumerate() {
         for &p in plates {
             let plate = &trial.plates[p];
+            let vertical = match (motion, &setup.plate_mass_kg) {
+                (Some(m), Some(masses)) => {
+                    let mass = masses
+                        .get(p)
+                        .copied()
+                        .ok_or_else(|| format!("plate {} has no mass above its sensors", p + 1))?;
+                    std::borrow::Cow::Owned(inertia_removed(&plate.vertical_n, mass, m))
+                }
+                _ => std::borrow::Cow::Borrowed(&plate.vertical_n),
+            };
             for (sum, signal) in [
-                (&mut fz[foot], &plate.vertical_n),
+                (&mut fz[foot], vertical.as_ref()),
                 (&mut fx[foot], &plate.longitudinal_n),
             ] {
                 let signal = &signal[..n.min(signal.len())];
@@ -166,8 +226,18 @@ fn foot_forces(trial: &Trial, setup: &Setup) -> Result<(PerFoot, PerFoot), Strin
     Ok((fz, fx))
 }
 
+/// A plate's vertical GRF signal less its inertial force: the sensors carry the mass above
+/// them, so on a platform accelerating upward by a they read the GRF plus mass · a.
+fn inertia_removed(vertical_n: &[f64], mass_kg: f64, motion: &Motion) -> Vec<f64> {
+    vertical_n
+        .iter()
+        .zip(&motion.acceleration)
+        .map(|(f, a)| f - mass_kg * a)
+        .collect()
+}
+
 /// Gaps (NaN) of one coordinate filled linearly between seen samples (held at the ends).
-fn fill_gaps(x: &mut [f64]) -> Result<(), ()> {
+pub(super) fn fill_gaps(x: &mut [f64]) -> Result<(), ()> {
     let seen: Vec<usize> = (0..x.len()).filter(|&i| x[i].is_finite()).collect();
     let (&first, &last) = (seen.first().ok_or(())?, seen.last().ok_or(())?);
     for i in 0..first {
@@ -188,7 +258,13 @@ fn fill_gaps(x: &mut [f64]) -> Result<(), ()> {
 
 /// Forces and markers on the common 100 Hz grid; markers gap-filled and low-passed (2nd
 /// order, 6 Hz, zero phase); x flipped when the subject walks towards −x.
-fn to_grid(trial: &Trial, fz: &[Vec<f64>; 2], fx: &[Vec<f64>; 2]) -> Result<Grid, String> {
+fn to_grid(
+    trial: &Trial,
+    setup: &Setup,
+    fz: &[Vec<f64>; 2],
+    fx: &[Vec<f64>; 2],
+    motion: Option<&Motion>,
+) -> Result<Grid, String> {
     let filter = Butterworth::low_pass(2, 6.0, trial.marker_rate_hz)?;
     let m = &trial.markers;
     let nm = m
@@ -272,6 +348,8 @@ fn to_grid(trial: &Trial, fz: &[Vec<f64>; 2], fx: &[Vec<f64>; 2]) -> Result<Grid
         toe,
         total_native: fz[0].iter().zip(&fz[1]).map(|(a, b)| a + b).collect(),
         native_rate_hz: trial.force_rate_hz,
+        floor_z_m: setup.floor_z_m,
+        platform_m: motion.map_or_else(Vec::new, |m| on_grid(&m.displacement, 1.0)),
     })
 }
 
@@ -356,7 +434,7 @@ fn stance(grid: &Grid, setup: &Setup, foot: Side, td: f64, to: Option<f64>) -> S
             / samples.len() as f64
     };
     let com = grid.com_at(td);
-    let theta0 = (com[1] - setup.floor_z_m)
+    let theta0 = (com[1] - grid.floor_at(td))
         .atan2(foot_x - com[0])
         .to_degrees();
     let mut step = Step {
@@ -395,7 +473,7 @@ fn stance(grid: &Grid, setup: &Setup, foot: Side, td: f64, to: Option<f64>) -> S
         .iter()
         .map(|&k| {
             let c = grid.com[k];
-            let (rx, rz) = (c[0] - foot_x, c[1] - setup.floor_z_m);
+            let (rx, rz) = (c[0] - foot_x, c[1] - grid.floor(k));
             let l = rx.hypot(rz);
             (l, (grid.fx[i][k] * rx + grid.fz[i][k] * rz) / l)
         })
@@ -507,8 +585,12 @@ fn figures(grid: &Grid, setup: &Setup, steps: &mut [Step]) -> Result<Figures, St
         None => total.iter().sum::<f64>() / total.len().max(1) as f64 / G,
     };
     let weight = mass * G;
-    let (fs, amplitudes) = line_spectrum(&total, n as f64 / span).ok_or_else(|| {
-        "the whole steps on the plates are too short for a step frequency in 1–3.5 Hz".to_string()
+    let cadence_hz = window_steps as f64 / span;
+    let (fs, amplitudes) = line_spectrum(&total, n as f64 / span, cadence_hz).ok_or_else(|| {
+        format!(
+            "no spectral line within {:.0} % of the touch-down cadence {cadence_hz:.3} Hz inside 1–3.5 Hz: the whole steps on the plates are too short",
+            100.0 * CADENCE_BAND
+        )
     })?;
     let fitted: Vec<&Step> = steps.iter().filter(|s| s.excluded.is_none()).collect();
     let mean = |f: &dyn Fn(&Step) -> Option<f64>| {
@@ -522,7 +604,8 @@ fn figures(grid: &Grid, setup: &Setup, steps: &mut [Step]) -> Result<Figures, St
     for i in 0..steps.len() {
         let com = grid.com_at(steps[i].td_s);
         let vel = grid.com_velocity(steps[i].td_s);
-        let leg = |x: f64| (com[0] - x).hypot(com[1] - setup.floor_z_m);
+        let floor = grid.floor_at(steps[i].td_s);
+        let leg = |x: f64| (com[0] - x).hypot(com[1] - floor);
         let mut springs = 0.5 * kleg * (leg(steps[i].foot_x_m) - lp).powi(2);
         if i > 0 && steps[i - 1].to_s.is_some_and(|to| to > steps[i].td_s) {
             springs += 0.5 * kleg * (leg(steps[i - 1].foot_x_m) - lp).powi(2);
@@ -574,9 +657,10 @@ fn figures(grid: &Grid, setup: &Setup, steps: &mut [Step]) -> Result<Figures, St
 /// Step frequency and the amplitudes at its first four harmonics from the spectrum of `x`
 /// (sampled at `rate_hz`) repeated end to end. The repeated record is periodic with the
 /// record's length T, so its spectrum has lines only at k / T, free of leakage when `x` spans
-/// whole steps (Fig. 35): f_s is the highest line in [`FS_RANGE_HZ`], and the amplitude of
-/// line k is (2/n)|Σ x_j e^{−i2πkj/n}|, what an FFT of ≥ 100 repetitions shows there.
-fn line_spectrum(x: &[f64], rate_hz: f64) -> Option<(f64, [f64; 4])> {
+/// whole steps (Fig. 35): f_s is the highest line in [`FS_RANGE_HZ`] within [`CADENCE_BAND`]
+/// of `cadence_hz`, and the amplitude of line k is (2/n)|Σ x_j e^{−i2πkj/n}|, what an FFT of
+/// ≥ 100 repetitions shows there.
+fn line_spectrum(x: &[f64], rate_hz: f64, cadence_hz: f64) -> Option<(f64, [f64; 4])> {
     let n = x.len();
     let span = n as f64 / rate_hz;
     let amplitude = |k: usize| {
@@ -589,8 +673,8 @@ fn line_spectrum(x: &[f64], rate_hz: f64) -> Option<(f64, [f64; 4])> {
         }
         2.0 / n as f64 * re.hypot(im)
     };
-    let lo = (FS_RANGE_HZ.0 * span).ceil() as usize;
-    let hi = (FS_RANGE_HZ.1 * span).floor() as usize;
+    let lo = (FS_RANGE_HZ.0.max((1.0 - CADENCE_BAND) * cadence_hz) * span).ceil() as usize;
+    let hi = (FS_RANGE_HZ.1.min((1.0 + CADENCE_BAND) * cadence_hz) * span).floor() as usize;
     let k = (lo.max(1)..=hi)
         .filter(|&k| 4 * k < n / 2)
         .max_by(|&a, &b| amplitude(a).total_cmp(&amplitude(b)))?;
@@ -652,7 +736,7 @@ mod tests {
                 700.0 + 200.0 * (2.0 * PI * fs * t).cos() + 50.0 * (4.0 * PI * fs * t).sin()
             })
             .collect();
-        let (f, a) = line_spectrum(&x, rate).unwrap();
+        let (f, a) = line_spectrum(&x, rate, 1.7).unwrap();
         assert!((f - fs).abs() < 1e-12, "f_s {f}");
         assert!(
             (a[0] - 200.0).abs() < 1e-9 && (a[1] - 50.0).abs() < 1e-9 && a[2].abs() < 1e-9,

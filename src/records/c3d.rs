@@ -1,6 +1,6 @@
 //! A reader of C3D files (the format of Qualisys and Vicon exports, c3d.org): the header,
 //! the parameter section, 3D points and analog channels in integer or float form, Intel
-//! (little-endian) or MIPS (big-endian) byte order, and the FORCE_PLATFORM group (types 1–3).
+//! (little-endian) or MIPS (big-endian) byte order, and the FORCE_PLATFORM group (types 1–4).
 //!
 //! Every bound is checked before it is read: a truncated or damaged file is an error saying
 //! what is missing, never a panic.
@@ -23,6 +23,8 @@ pub struct C3d {
     pub analog: Vec<Vec<f64>>,
     /// Per analog channel: ANALOG:UNITS, trimmed.
     pub analog_units: Vec<String>,
+    /// Per analog channel: ANALOG:LABELS, trimmed.
+    pub analog_labels: Vec<String>,
     /// The force platforms, in FORCE_PLATFORM order.
     pub platforms: Vec<Platform>,
 }
@@ -37,6 +39,9 @@ pub struct Platform {
     pub corners: [[f64; 3]; 4],
     /// CHANNEL: the analog channels (1-based) of this plate, in its type's order.
     pub channels: Vec<usize>,
+    /// CAL_MATRIX of a type 4 plate: row i gives force/moment i from its six channels
+    /// (stored first index fastest, so element (i, j) is value i + 6 j).
+    pub cal_matrix: Option<[[f64; 6]; 6]>,
 }
 
 /// A parameter's type, dimensions and bytes.
@@ -331,6 +336,8 @@ pub fn parse(bytes: &[u8]) -> Result<C3d, String> {
         .unwrap_or(rate * per_channel as f64);
     let mut analog_units = params.strings("ANALOG", "UNITS").unwrap_or_default();
     analog_units.resize(analog_n, String::new());
+    let mut analog_labels = params.strings("ANALOG", "LABELS").unwrap_or_default();
+    analog_labels.resize(analog_n, String::new());
     Ok(C3d {
         point_rate_hz: rate,
         point_labels: (0..points_n)
@@ -340,6 +347,7 @@ pub fn parse(bytes: &[u8]) -> Result<C3d, String> {
         analog_rate_hz: analog_rate,
         analog,
         analog_units,
+        analog_labels,
         platforms: platforms(&params, per_m)?,
     })
 }
@@ -359,6 +367,9 @@ fn platforms(params: &Params, per_m: f64) -> Result<Vec<Platform>, String> {
     };
     let kinds = need("TYPE")?;
     let corners = need("CORNERS")?;
+    let cal = params
+        .numbers("FORCE_PLATFORM", "CAL_MATRIX")
+        .unwrap_or_default();
     let channels = params
         .numbers("FORCE_PLATFORM", "CHANNEL")
         .unwrap_or_default();
@@ -381,10 +392,14 @@ fn platforms(params: &Params, per_m: f64) -> Result<Vec<Platform>, String> {
                 .iter()
                 .map(|&c| c.max(0.0) as usize)
                 .collect();
+            let cal_matrix = cal
+                .get(36 * i..36 * i + 36)
+                .map(|m| std::array::from_fn(|row| std::array::from_fn(|col| m[row + 6 * col])));
             Ok(Platform {
                 kind,
                 corners: std::array::from_fn(|k| std::array::from_fn(|j| c[3 * k + j] / per_m)),
                 channels: chans,
+                cal_matrix,
             })
         })
         .collect()
@@ -393,19 +408,25 @@ fn platforms(params: &Params, per_m: f64) -> Result<Vec<Platform>, String> {
 impl C3d {
     /// The ground reaction force on the foot of plate `i` (0-based) in the lab frame: the
     /// force on the plate from its channels (Fx, Fy, Fz in plate axes; type 3 from its eight
-    /// channels), turned into the lab frame by the plate axes of its corners, reversed.
+    /// channels; type 4 its calibration matrix times its six channels), turned into the lab
+    /// frame by the plate axes of its corners, reversed.
     pub fn plate_force(&self, i: usize) -> Result<PlateForce, String> {
         let plate = &self.platforms[i];
         let n = i + 1;
         let needed = match plate.kind {
             1 | 2 => 3,
             3 => 8,
-            4 => {
+            4 => 6,
+            k => return Err(format!("plate {n} is of unknown type {k}")),
+        };
+        let cal = match (plate.kind, plate.cal_matrix) {
+            (4, None) => {
                 return Err(format!(
-                    "plate {n} is of type 4 (calibration matrix), which stride does not read yet"
+                    "plate {n} is of type 4 but FORCE_PLATFORM:CAL_MATRIX holds no 6 × 6 matrix for it"
                 ));
             }
-            k => return Err(format!("plate {n} is of unknown type {k}")),
+            (4, m) => m,
+            _ => None,
         };
         if plate.channels.len() < needed || plate.channels[..needed].contains(&0) {
             return Err(format!(
@@ -422,7 +443,8 @@ impl C3d {
                 )
             })?;
             let units = self.analog_units.get(c - 1).map_or("", String::as_str);
-            if units != "N" {
+            // A type 4 plate's channels are raw (often V): its matrix gives newtons.
+            if units != "N" && cal.is_none() {
                 return Err(format!(
                     "unknown units '{units}' of analog channel {c} (plate {n}): stride reads forces in N"
                 ));
@@ -431,6 +453,9 @@ impl C3d {
         }
         let len = chans.iter().map(|c| c.len()).min().unwrap_or(0);
         let component = |k: usize, j: usize| -> f64 {
+            if let Some(m) = &cal {
+                return (0..6).map(|c| m[k][c] * chans[c][j]).sum();
+            }
             match (plate.kind, k) {
                 (3, 0) => chans[0][j] + chans[1][j],
                 (3, 1) => chans[2][j] + chans[3][j],

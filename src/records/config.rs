@@ -7,10 +7,14 @@ use crate::study::located::{Loc, StudyError, yaml_problem};
 use serde::Deserialize;
 use std::path::Path;
 
-/// The configuration file of `stride gait --config`.
+/// The configuration file of `stride gait --config`, or a study's `records:` key.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct GaitConfig {
+    /// Record files (one crossing each), relative to the configuration's (or study's) folder;
+    /// the command line's records are added to them.
+    #[serde(default)]
+    pub files: Vec<String>,
     /// The test subject.
     #[serde(default)]
     pub subject: Subject,
@@ -33,6 +37,44 @@ pub struct GaitConfig {
     pub floor_z_m: Option<f64>,
     /// Heel/toe height above its lowest that still counts as on the floor, m (default 0.05).
     pub contact_height_m: Option<f64>,
+    /// A vibrating floor: how the platform moved and the plates' mass above the sensors
+    /// (absent: a rigid floor).
+    pub platform: Option<PlatformConfig>,
+}
+
+/// How to remove a vibrating platform's inertial force from the plates (docs/records.md
+/// "Vibrating floors"): the platform's motion from one source, and the plate masses.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PlatformConfig {
+    /// The analog channel (C3D ANALOG:LABELS, CSV `<NAME>_mps2`) of an accelerometer on the
+    /// platform: vertical, upward positive, in m/s² or g.
+    pub acceleration: Option<String>,
+    /// One or more platform markers whose mean height is the platform's.
+    pub marker: Option<OneOrMore>,
+    /// Each plate's mass above its sensors, kg: one number for every plate, or a list by plate
+    /// number (FORCE_PLATFORM order).
+    pub plate_mass_kg: OneOrMore<f64>,
+}
+
+/// One value or a list of them.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum OneOrMore<T = String> {
+    /// A single value.
+    One(T),
+    /// A list.
+    More(Vec<T>),
+}
+
+impl<T: Clone> OneOrMore<T> {
+    /// The values as a list.
+    pub fn to_vec(&self) -> Vec<T> {
+        match self {
+            OneOrMore::One(v) => vec![v.clone()],
+            OneOrMore::More(v) => v.clone(),
+        }
+    }
 }
 
 /// The subject's mass and leg length.
@@ -92,6 +134,18 @@ impl Default for MarkerNames {
     }
 }
 
+/// Whether a YAML text is a study: its top-level `study:` key.
+#[derive(Deserialize)]
+struct Probe {
+    study: Option<serde::de::IgnoredAny>,
+}
+
+/// A study's `records:` key (its other keys are the study's own).
+#[derive(Deserialize)]
+struct InStudy {
+    records: Option<GaitConfig>,
+}
+
 fn default_scenario() -> String {
     "normal".into()
 }
@@ -99,6 +153,7 @@ fn default_scenario() -> String {
 impl Default for GaitConfig {
     fn default() -> Self {
         Self {
+            files: Vec::new(),
             subject: Subject::default(),
             scenario: default_scenario(),
             feet: Feet::default(),
@@ -107,14 +162,18 @@ impl Default for GaitConfig {
             offset_window_s: None,
             floor_z_m: None,
             contact_height_m: None,
+            platform: None,
         }
     }
 }
 
 impl GaitConfig {
-    /// Parse the configuration `text` of `path`; errors are located like study errors.
+    /// Parse the configuration `text` of `path`, or its `records:` key when it is a study
+    /// (it has the top-level `study:` key); errors are located like study errors, with key
+    /// paths from the file's top (`records.feet.left` in a study).
     pub fn parse(path: &Path, text: &str) -> Result<Self, StudyError> {
-        let config: GaitConfig = serde_saphyr::from_str(text).map_err(|e| {
+        let in_study = serde_saphyr::from_str::<Probe>(text).is_ok_and(|p| p.study.is_some());
+        let located = |e: serde_saphyr::Error| {
             let loc = e.location().map(Loc::from).unwrap_or_default();
             let key = key_path_at(text, loc.line as usize, loc.column as usize);
             let problem = yaml_problem(&e);
@@ -122,12 +181,44 @@ impl GaitConfig {
             StudyError::new(path, loc, key, problem.message)
                 .with_source(text)
                 .help("check the key against docs/records.md, \"Configuration\"")
-        })?;
+        };
+        let config = if in_study {
+            serde_saphyr::from_str::<InStudy>(text)
+                .map_err(located)?
+                .records
+                .ok_or_else(|| {
+                    StudyError::new(
+                        path,
+                        Loc::default(),
+                        "records",
+                        "the study has no `records:` key, which `stride gait` reads",
+                    )
+                    .help("add `records:` with the records' layout (docs/records.md, \"Configuration\"), or pass a layout file")
+                })?
+        } else {
+            serde_saphyr::from_str::<GaitConfig>(text).map_err(located)?
+        };
         config.check().map_err(|(key, message)| {
+            // The key's line: its last part's first mention (inside `records:` in a study).
+            let start = if in_study {
+                text.lines()
+                    .position(|l| l.starts_with("records:"))
+                    .unwrap_or(0)
+            } else {
+                0
+            };
+            let last = key.rsplit('.').next().unwrap_or(&key);
             let line = text
                 .lines()
-                .position(|l| l.contains(key.rsplit('.').next().unwrap_or(&key)))
-                .map_or(0, |i| i as u32 + 1);
+                .enumerate()
+                .skip(start)
+                .find(|(_, l)| l.contains(last))
+                .map_or(0, |(i, _)| i as u32 + 1);
+            let key = if in_study {
+                format!("records.{key}")
+            } else {
+                key
+            };
             StudyError::new(path, Loc { line, column: 1 }, key, message)
                 .with_source(text)
                 .help("see docs/records.md, \"Configuration\"")
@@ -159,6 +250,50 @@ impl GaitConfig {
                 ));
             }
         }
+        if let Some(p) = &self.platform {
+            self.check_platform(p)?;
+        }
+        Ok(())
+    }
+
+    fn check_platform(&self, p: &PlatformConfig) -> Result<(), (String, String)> {
+        let markers = p.marker.as_ref().map(OneOrMore::to_vec);
+        match (&p.acceleration, &markers) {
+            (Some(_), Some(_)) | (None, None) => {
+                return Err((
+                    "platform".into(),
+                    "names the platform's motion once: `acceleration: CHANNEL` or `marker: NAME` (or a list of names)"
+                        .into(),
+                ));
+            }
+            (_, Some(m)) if m.is_empty() => {
+                return Err(("platform.marker".into(), "lists no marker".into()));
+            }
+            _ => {}
+        }
+        let masses = p.plate_mass_kg.to_vec();
+        if let Some(m) = masses.iter().find(|m| !(m.is_finite() && **m >= 0.0)) {
+            return Err((
+                "platform.plate_mass_kg".into(),
+                format!("must be zero or positive, got {m}"),
+            ));
+        }
+        if let OneOrMore::More(list) = &p.plate_mass_kg
+            && let Some(n) = self
+                .feet
+                .left
+                .iter()
+                .chain(&self.feet.right)
+                .find(|&&n| n > list.len())
+        {
+            return Err((
+                "platform.plate_mass_kg".into(),
+                format!(
+                    "lists {} plate(s), but plate {n} is under a foot: give one mass per plate up to the last one used, or one number for all",
+                    list.len()
+                ),
+            ));
+        }
         Ok(())
     }
 
@@ -174,6 +309,13 @@ impl GaitConfig {
             offset_window_s: self.offset_window_s.unwrap_or(d.offset_window_s),
             floor_z_m: self.floor_z_m.unwrap_or(d.floor_z_m),
             contact_height_m: self.contact_height_m.unwrap_or(d.contact_height_m),
+            plate_mass_kg: self.platform.as_ref().map(|p| match &p.plate_mass_kg {
+                OneOrMore::One(m) => {
+                    let last = self.feet.left.iter().chain(&self.feet.right).max();
+                    vec![*m; last.copied().unwrap_or(0)]
+                }
+                OneOrMore::More(list) => list.clone(),
+            }),
         }
     }
 

@@ -3,7 +3,7 @@
 //! along the walkway), and `<MARKER>_x_m`, `_y_m`, `_z_m` per marker. Markers may be sampled
 //! more slowly than forces: their cells are then empty on the rows in between.
 
-use super::Raw;
+use super::{Channel, Raw};
 use crate::gaitlab::PlateForce;
 use std::collections::BTreeMap;
 
@@ -24,6 +24,7 @@ pub fn parse(text: &str) -> Result<Raw, String> {
         .ok_or("it has no `time_s` column")?;
     let mut plate_cols: BTreeMap<usize, [Option<usize>; 2]> = BTreeMap::new();
     let mut marker_cols: BTreeMap<String, [Option<usize>; 3]> = BTreeMap::new();
+    let mut accel_cols: Vec<(String, usize)> = Vec::new();
     for (c, h) in header.iter().enumerate() {
         if let Some(rest) = h.strip_prefix("fp")
             && let Some((n, comp)) = rest.split_once('_')
@@ -44,6 +45,12 @@ pub fn parse(text: &str) -> Result<Raw, String> {
         if c == time {
             continue;
         }
+        if let Some(name) = h.strip_suffix("_mps2")
+            && !name.is_empty()
+        {
+            accel_cols.push((name.to_string(), c));
+            continue;
+        }
         let (name, k) = match h
             .rsplit_once('_')
             .and_then(|(stem, unit)| stem.rsplit_once('_').map(|(name, axis)| (name, axis, unit)))
@@ -53,7 +60,7 @@ pub fn parse(text: &str) -> Result<Raw, String> {
             }
             _ => {
                 return Err(format!(
-                    "column `{h}` is neither a plate force (fp<N>_fz_n) nor a marker coordinate in m (<NAME>_x_m)"
+                    "column `{h}` is neither a plate force (fp<N>_fz_n), a marker coordinate in m (<NAME>_x_m) nor an acceleration in m/s2 (<NAME>_mps2)"
                 ));
             }
         };
@@ -80,12 +87,14 @@ pub fn parse(text: &str) -> Result<Raw, String> {
         };
         let t = number(time)?.ok_or_else(|| format!("row {}: `time_s` is empty", r + 2))?;
         times.push(t);
-        for cols in plate_cols.values() {
-            for &c in cols.iter().flatten() {
-                let v = number(c)?
-                    .ok_or_else(|| format!("row {}, column `{}`: empty force", r + 2, header[c]))?;
-                cells[c].push(v);
-            }
+        for &c in plate_cols
+            .values()
+            .flat_map(|cols| cols.iter().flatten())
+            .chain(accel_cols.iter().map(|(_, c)| c))
+        {
+            let v = number(c)?
+                .ok_or_else(|| format!("row {}, column `{}`: empty cell", r + 2, header[c]))?;
+            cells[c].push(v);
         }
         let values: Vec<Option<f64>> = marker_columns
             .iter()
@@ -158,10 +167,19 @@ pub fn parse(text: &str) -> Result<Raw, String> {
             }
         })
         .collect::<Result<_, _>>()?;
+    let analog = accel_cols
+        .into_iter()
+        .map(|(name, c)| Channel {
+            name,
+            units: "m/s2".into(),
+            samples: std::mem::take(&mut cells[c]),
+        })
+        .collect();
     Ok(Raw {
         force_rate_hz,
         plates,
         marker_rate_hz,
         markers,
+        analog,
     })
 }

@@ -6,7 +6,7 @@ pub mod c3d;
 pub mod config;
 pub mod csv;
 
-use crate::gaitlab::{self, Crossing, Markers, PlateForce, Trial};
+use crate::gaitlab::{self, Crossing, Markers, PlateForce, PlatformMotion, Trial};
 use crate::output::{self, ColumnType, Provenance, Row, Schema, Table, Value};
 use config::GaitConfig;
 use sha2::{Digest, Sha256};
@@ -23,6 +23,81 @@ pub struct Raw {
     pub marker_rate_hz: f64,
     /// Markers by name.
     pub markers: Vec<(String, gaitlab::Track)>,
+    /// The other analog channels at the force rate (e.g. a platform accelerometer).
+    pub analog: Vec<Channel>,
+}
+
+/// An analog channel as recorded.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Channel {
+    /// Its label (C3D ANALOG:LABELS, or the CSV column's stem).
+    pub name: String,
+    /// Its units (C3D ANALOG:UNITS; `m/s2` for a CSV `_mps2` column).
+    pub units: String,
+    /// Its samples, scaled.
+    pub samples: Vec<f64>,
+}
+
+/// An acceleration channel's samples in m/s², or why its units are not an acceleration's.
+fn acceleration_mps2(channel: &Channel) -> Result<Vec<f64>, String> {
+    let per_unit = match channel.units.as_str() {
+        "m/s2" | "m/s^2" | "m/s²" | "m s-2" => 1.0,
+        "mm/s2" | "mm/s^2" | "mm/s²" => 1e-3,
+        "g" => crate::pedestrian::G,
+        other => {
+            return Err(format!(
+                "unknown units '{other}' of analog channel {}: stride reads a platform acceleration in m/s2 or g",
+                channel.name
+            ));
+        }
+    };
+    Ok(channel.samples.iter().map(|v| v * per_unit).collect())
+}
+
+/// The platform motion the configuration names: its accelerometer channel or markers' heights.
+fn platform_motion(raw: &Raw, platform: &config::PlatformConfig) -> Result<PlatformMotion, String> {
+    if let Some(name) = &platform.acceleration {
+        let channel = raw.analog.iter().find(|c| &c.name == name).ok_or_else(|| {
+            let have: Vec<&str> = raw.analog.iter().map(|c| c.name.as_str()).collect();
+            format!(
+                "the platform's acceleration channel {name} is missing (the record's other analog channels: {}); name it under `platform: {{ acceleration: … }}`",
+                if have.is_empty() { "none".to_string() } else { have.join(", ") }
+            )
+        })?;
+        return acceleration_mps2(channel).map(PlatformMotion::Acceleration);
+    }
+    let names = platform
+        .marker
+        .as_ref()
+        .map(|m| m.to_vec())
+        .unwrap_or_default();
+    names
+        .iter()
+        .map(|name| find_marker(&raw.markers, name).map(|t| t.iter().map(|p| p[2]).collect()))
+        .collect::<Result<_, _>>()
+        .map(PlatformMotion::Markers)
+}
+
+/// The track of marker `name`, or an error listing the record's markers.
+fn find_marker<'r>(
+    markers: &'r [(String, gaitlab::Track)],
+    name: &str,
+) -> Result<&'r gaitlab::Track, String> {
+    let track = markers
+        .iter()
+        .find(|(n, _)| n == name)
+        .map(|(_, t)| t)
+        .ok_or_else(|| {
+            let have: Vec<&str> = markers.iter().map(|(n, _)| n.as_str()).collect();
+            format!(
+                "marker {name} is missing (the record has {}); name it under `markers:` in the configuration",
+                if have.is_empty() { "none".to_string() } else { have.join(", ") }
+            )
+        })?;
+    if !track.iter().any(|p| p.iter().all(|v| v.is_finite())) {
+        return Err(format!("marker {name} is never seen in the record"));
+    }
+    Ok(track)
 }
 
 /// Largest record read, bytes: a 10-minute 1 kHz record of 64 channels is far below.
@@ -37,13 +112,26 @@ pub fn read_record(path: &Path, bytes: &[u8]) -> Result<Raw, String> {
     match ext.as_deref() {
         Some("c3d") => {
             let c3d = c3d::parse(bytes)?;
+            let plates = (0..c3d.platforms.len())
+                .map(|i| c3d.plate_force(i))
+                .collect();
+            let analog = c3d
+                .analog_labels
+                .into_iter()
+                .zip(c3d.analog_units)
+                .zip(c3d.analog)
+                .map(|((name, units), samples)| Channel {
+                    name,
+                    units,
+                    samples,
+                })
+                .collect();
             Ok(Raw {
                 force_rate_hz: c3d.analog_rate_hz,
-                plates: (0..c3d.platforms.len())
-                    .map(|i| c3d.plate_force(i))
-                    .collect(),
+                plates,
                 marker_rate_hz: c3d.point_rate_hz,
                 markers: c3d.point_labels.into_iter().zip(c3d.points).collect(),
+                analog,
             })
         }
         Some("csv") => {
@@ -56,6 +144,11 @@ pub fn read_record(path: &Path, bytes: &[u8]) -> Result<Raw, String> {
 /// The trial the configuration picks from a record: the plates under the feet and the named
 /// markers.
 pub fn trial(raw: Raw, config: &GaitConfig) -> Result<Trial, String> {
+    let platform = config
+        .platform
+        .as_ref()
+        .map(|p| platform_motion(&raw, p))
+        .transpose()?;
     let mut plates = Vec::with_capacity(raw.plates.len());
     let used: Vec<usize> = config
         .feet
@@ -80,22 +173,7 @@ pub fn trial(raw: Raw, config: &GaitConfig) -> Result<Trial, String> {
     let names = config.marker_names();
     let mut tracks: Vec<gaitlab::Track> = Vec::with_capacity(8);
     for name in names {
-        let track = raw
-            .markers
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, t)| t.clone())
-            .ok_or_else(|| {
-                let have: Vec<&str> = raw.markers.iter().map(|(n, _)| n.as_str()).collect();
-                format!(
-                    "marker {name} is missing (the record has {}); name it under `markers:` in the configuration",
-                    if have.is_empty() { "none".to_string() } else { have.join(", ") }
-                )
-            })?;
-        if !track.iter().any(|p| p.iter().all(|v| v.is_finite())) {
-            return Err(format!("marker {name} is never seen in the record"));
-        }
-        tracks.push(track);
+        tracks.push(find_marker(&raw.markers, name)?.clone());
     }
     let mut t = tracks.into_iter();
     let mut next = || t.next().unwrap_or_default();
@@ -109,6 +187,7 @@ pub fn trial(raw: Raw, config: &GaitConfig) -> Result<Trial, String> {
         plates,
         marker_rate_hz: raw.marker_rate_hz,
         markers,
+        platform,
     })
 }
 
@@ -123,9 +202,6 @@ struct Outcome {
 /// row says why; the others are written); errors in the configuration or the output folder
 /// are `Err` (exit 2).
 pub fn cli_gait(records: &[PathBuf], config_path: Option<&Path>, out: &Path) -> Result<u8, String> {
-    if records.is_empty() {
-        return Err("stride gait needs at least one record (.c3d or .csv)".into());
-    }
     let mut hasher = Sha256::new();
     let config = match config_path {
         Some(path) => {
@@ -136,9 +212,22 @@ pub fn cli_gait(records: &[PathBuf], config_path: Option<&Path>, out: &Path) -> 
         }
         None => GaitConfig::default(),
     };
+    let base = config_path.and_then(Path::parent).unwrap_or(Path::new(""));
+    let records: Vec<PathBuf> = config
+        .files
+        .iter()
+        .map(|f| base.join(f))
+        .chain(records.iter().cloned())
+        .collect();
+    if records.is_empty() {
+        return Err(
+            "stride gait needs at least one record (.c3d or .csv): give them on the command line or under `files:` in the configuration"
+                .into(),
+        );
+    }
     let setup = config.setup();
     let mut outcomes = Vec::with_capacity(records.len());
-    for path in records {
+    for path in &records {
         let result = read_bounded(path).and_then(|bytes| {
             hasher.update(Sha256::digest(&bytes));
             read_record(path, &bytes)

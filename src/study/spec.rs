@@ -53,6 +53,10 @@ pub struct StudySpec {
     /// Fit the free inputs to targets, case row by case row (`calibration.parquet`).
     #[serde(default)]
     pub calibrate: Option<super::calibrate::CalibrateSpec>,
+    /// The study's walking-test records and their layout, read by `stride gait --config
+    /// STUDY` (docs/records.md "Configuration"); `stride run` does not read them.
+    #[serde(default)]
+    pub records: Option<serde_json::Value>,
 }
 
 /// Integrator settings (`solver:`).

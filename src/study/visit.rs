@@ -325,6 +325,7 @@ impl Visit for StudySpec {
             correlations: _,
             expect: _,
             calibrate: _,
+            records: _,
         } = self;
         solver.visit("solver", Bound::NONE, f);
         structures.visit("structures", Bound::NONE, f);

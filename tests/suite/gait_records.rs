@@ -19,7 +19,7 @@ use stride::pedestrian::bipedal::{BipedalParams, Dof, energy_j};
 use stride::solver::bipedal::{
     EventKind, Foot, GaitSettings, InitialConditions, PedestrianOutcome, simulate,
 };
-use stride::structure::Surface;
+use stride::structure::{SineMotion, Surface};
 
 /// Walkway: 3 rows of plates 2 m long along x from lab x = 0 (docs/records.md, tests/write_c3d.py).
 const PLATE_LENGTH_M: f64 = 2.0;
@@ -64,8 +64,30 @@ fn at(x: &[f64], t0: f64, dt: f64, t: f64) -> f64 {
     x[i] * (1.0 - w) + x[i + 1] * w
 }
 
+/// A vibrating platform under the walkway: its motion and each plate's mass above the sensors.
+struct Platform {
+    motion: SineMotion,
+    plate_mass_kg: [f64; 9],
+}
+
+/// Platform markers at the walkway's corners (x, y), m, their height at rest 1 cm.
+const PLATFORM_MARKERS: [(&str, f64, f64); 4] = [
+    ("PLAT1", 0.0, 0.8),
+    ("PLAT2", 0.0, -0.8),
+    ("PLAT3", WALKWAY_M, 0.8),
+    ("PLAT4", WALKWAY_M, -0.8),
+];
+
 /// Simulate `params` on rigid ground and lay the crossing over the walkway with noise.
 fn walk(params: BipedalParams, seed: u64) -> Walk {
+    walk_on(params, seed, None)
+}
+
+/// Simulate `params` on rigid ground or on `platform` and lay the crossing over the walkway
+/// with noise. On a platform every plate also reads its mass above the sensors times the
+/// platform's acceleration, the feet move with the platform in stance, and the record holds
+/// the platform's accelerometer (`PLATACC_mps2`, 0.02 m/s² of noise) and four markers on it.
+fn walk_on(params: BipedalParams, seed: u64, platform: Option<&Platform>) -> Walk {
     let dt = 1e-3;
     let settings = GaitSettings {
         dt_s: dt,
@@ -78,7 +100,11 @@ fn walk(params: BipedalParams, seed: u64) -> Walk {
     } else {
         InitialConditions::Given
     };
-    let r = simulate(&Surface::Rigid, &[at_origin(params, initial)], &settings).expect("walks");
+    let surface = platform.map_or(Surface::Rigid, |p| Surface::Prescribed(p.motion));
+    let r = simulate(&surface, &[at_origin(params, initial)], &settings).expect("walks");
+    // The platform's displacement and acceleration at time t (zero on rigid ground).
+    let lift_of = |time: f64| platform.map_or(0.0, |p| p.motion.displacement(time));
+    let acc_of = |time: f64| platform.map_or(0.0, |p| p.motion.acceleration(time));
     let outcome: &PedestrianOutcome = &r.pedestrians[0];
     assert!(outcome.status.is_walking(), "{:?}", outcome.status);
     let series = r.series.as_ref().expect("series");
@@ -113,27 +139,30 @@ fn walk(params: BipedalParams, seed: u64) -> Walk {
             }
         }
     }
-    // Foot x at time t and whether it is in stance; swing moves linearly with a 10 cm lift.
+    // Foot x and height at time t and whether it is in stance; swing moves linearly with a
+    // 10 cm lift, from the platform's height at toe-off to its height at the next touch-down.
     let foot_at = |s: usize, time: f64| -> (f64, f64, bool) {
         let c = &contacts[s];
         let k = c.partition_point(|c| c.0 <= time);
         if k == 0 {
-            return (c.first().map_or(0.0, |c| c.2), 0.0, false);
+            return (c.first().map_or(0.0, |c| c.2), lift_of(time), false);
         }
         let (_, to, fx) = c[k - 1];
         if time < to {
-            return (fx, 0.0, true);
+            return (fx, lift_of(time), true);
         }
         match c.get(k) {
             Some(&(td_next, _, fx_next)) => {
                 let u = ((time - to) / (td_next - to)).clamp(0.0, 1.0);
                 (
                     fx + u * (fx_next - fx),
-                    0.10 * (std::f64::consts::PI * u).sin(),
+                    0.10 * (std::f64::consts::PI * u).sin()
+                        + (1.0 - u) * lift_of(to)
+                        + u * lift_of(td_next),
                     false,
                 )
             }
-            None => (fx, 0.0, false),
+            None => (fx, lift_of(to), false),
         }
     };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -143,13 +172,20 @@ fn walk(params: BipedalParams, seed: u64) -> Walk {
     for p in 1..=9 {
         write!(out, ",fp{p}_fz_n,fp{p}_fx_n").unwrap();
     }
-    let markers = [
+    let mut markers = vec![
         "LHEE", "RHEE", "LTOE", "RTOE", "LASI", "RASI", "LPSI", "RPSI",
     ];
-    for m in markers {
+    if platform.is_some() {
+        markers.extend(PLATFORM_MARKERS.map(|m| m.0));
+    }
+    for m in &markers {
         write!(out, ",{m}_x_m,{m}_y_m,{m}_z_m").unwrap();
     }
+    if platform.is_some() {
+        out.push_str(",PLATACC_mps2");
+    }
     out.push('\n');
+    let acc_noise = Normal::new(0.0, 0.02).unwrap();
     for j in 0..n {
         let i = first + j;
         let time = t[i];
@@ -163,11 +199,12 @@ fn walk(params: BipedalParams, seed: u64) -> Walk {
                 let plate = 3 * row + if s == 0 { 0 } else { 2 };
                 let fz = foot_grf[i];
                 plates[plate][0] += fz;
-                plates[plate][1] += fz * (x[i] - fx) / z[i];
+                plates[plate][1] += fz * (x[i] - fx) / (z[i] - lift_of(time));
             }
         }
         for (p, f) in plates.iter().enumerate() {
-            let offset = 5.0 * p as f64 - 20.0;
+            let offset = 5.0 * p as f64 - 20.0
+                + platform.map_or(0.0, |pl| pl.plate_mass_kg[p] * acc_of(time));
             write!(
                 out,
                 ",{},{}",
@@ -190,11 +227,21 @@ fn walk(params: BipedalParams, seed: u64) -> Walk {
             }
             let hips = [(0.10, 0.12), (0.10, -0.12), (-0.10, 0.12), (-0.10, -0.12)]
                 .map(|(dx, dy)| [x[i] - x0 + dx, dy, z[i] - 0.10]);
-            for p in feet.iter().chain(&hips) {
+            let on_platform: Vec<[f64; 3]> = match platform {
+                Some(_) => PLATFORM_MARKERS
+                    .iter()
+                    .map(|&(_, px, py)| [px, py, 0.01 + lift_of(time)])
+                    .collect(),
+                None => Vec::new(),
+            };
+            for p in feet.iter().chain(&hips).chain(&on_platform) {
                 write!(out, ",{},{},{}", noisy(p[0]), noisy(p[1]), noisy(p[2])).unwrap();
             }
         } else {
             out.push_str(&",".repeat(3 * markers.len()));
+        }
+        if platform.is_some() {
+            write!(out, ",{}", acc_of(time) + acc_noise.sample(&mut rng)).unwrap();
         }
         out.push('\n');
     }
@@ -223,8 +270,10 @@ fn walk(params: BipedalParams, seed: u64) -> Walk {
             .iter()
             .map(|s| {
                 let zc = at(z, t[0], dt, s.td_time_s);
-                let trailing = (s.td_com_x_m - (s.foot_x_m - s.step_length_m)).hypot(zc);
-                let lead = (s.td_com_x_m - s.foot_x_m).hypot(zc);
+                // Both feet stand on the platform, at its height at the touch-down.
+                let h = zc - s.foot_y_m;
+                let trailing = (s.td_com_x_m - (s.foot_x_m - s.step_length_m)).hypot(h);
+                let lead = (s.td_com_x_m - s.foot_x_m).hypot(h);
                 energy_j(
                     &params,
                     zc,
@@ -250,11 +299,16 @@ fn walk(params: BipedalParams, seed: u64) -> Walk {
 
 /// Table A.4's first normal-walking row as BM1 or BM2, with damping ratio `xi`.
 fn params(dof: Dof, xi: f64) -> BipedalParams {
+    scenario_params("normal", dof, xi)
+}
+
+/// Table A.4's first row of `scenario` as BM1 or BM2, with damping ratio `xi`.
+fn scenario_params(scenario: &str, dof: Dof, xi: f64) -> BipedalParams {
     let rows = read_table("tableA4_ts1_calibrated.csv");
     let row = rows
         .iter()
-        .find(|r| r["walking_scenario"] == "normal")
-        .expect("a normal row");
+        .find(|r| r["walking_scenario"] == scenario)
+        .expect("a row of the scenario");
     BipedalParams {
         damping_ratio: xi,
         ..table_a4_params(row, dof)
@@ -272,8 +326,14 @@ const CONFIG: &str = "subject: { mass_kg: 71.7, leg_length_m: 0.95 }\nscenario: 
 
 /// Run `stride gait` on `records` with the test configuration; (exit code, stdout + stderr).
 fn gait(dir: &Path, records: &[PathBuf], out: &str) -> (i32, String) {
-    let config = dir.join("walkway.yaml");
-    std::fs::write(&config, CONFIG).unwrap();
+    gait_with(dir, records, out, CONFIG)
+}
+
+/// Run `stride gait` on `records` with the configuration `config`.
+fn gait_with(dir: &Path, records: &[PathBuf], out: &str, config: &str) -> (i32, String) {
+    let path = dir.join(format!("{out}.yaml"));
+    std::fs::write(&path, config).unwrap();
+    let config = path;
     let o = Command::new(env!("CARGO_BIN_EXE_stride"))
         .arg("gait")
         .args(records)
@@ -333,6 +393,11 @@ fn python_c3d() -> Option<()> {
 
 /// Write `walk` as `<name>.c3d` (and its rounded CSV twin `<name>.csv`) with tests/write_c3d.py.
 fn write_c3d(dir: &Path, name: &str, walk: &Walk) -> (PathBuf, PathBuf) {
+    write_c3d_as(dir, name, walk, &[])
+}
+
+/// [`write_c3d`] with the writer's options `flags` (e.g. `--type4`).
+fn write_c3d_as(dir: &Path, name: &str, walk: &Walk, flags: &[&str]) -> (PathBuf, PathBuf) {
     let src = dir.join(format!("{name}-input.csv"));
     std::fs::write(&src, &walk.csv).unwrap();
     let (c3d, csv) = (
@@ -342,6 +407,7 @@ fn write_c3d(dir: &Path, name: &str, walk: &Walk) -> (PathBuf, PathBuf) {
     let o = Command::new("python3")
         .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/write_c3d.py"))
         .args([&src, &c3d, &csv])
+        .args(flags)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -351,6 +417,17 @@ fn write_c3d(dir: &Path, name: &str, walk: &Walk) -> (PathBuf, PathBuf) {
 /// Check one crossing row against the walk's truth within the issue's tolerances.
 fn check_row(label: &str, row: &HashMap<String, stride::output::Value>, truth: &Truth, k_tol: f64) {
     assert_eq!(s(row, "status"), "ok", "{label}: {row:?}");
+    let missed = misses(label, row, truth, k_tol);
+    assert!(missed.is_empty(), "{label}: {missed:?} out of tolerance");
+}
+
+/// The figures of an `ok` crossing row outside the issue's tolerances (printed with the truth).
+fn misses(
+    label: &str,
+    row: &HashMap<String, stride::output::Value>,
+    truth: &Truth,
+    k_tol: f64,
+) -> Vec<&'static str> {
     let got = |c: &str| f(row, c);
     let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
     println!(
@@ -372,26 +449,26 @@ fn check_row(label: &str, row: &HashMap<String, stride::output::Value>, truth: &
         got("steps_used"),
         got("r2_min"),
     );
-    assert!(
-        (got("exp_fs_hz") - truth.fs_hz).abs() <= 0.005,
-        "{label}: f_s"
-    );
-    assert!(
-        (got("exp_dlf1") - truth.dlf1).abs() <= 0.005,
-        "{label}: DLF1"
-    );
-    assert!(rel(got("exp_v_m_s"), truth.v_mps) <= 0.005, "{label}: v");
-    assert!(rel(got("exp_lp_m"), truth.lp_m) <= 0.01, "{label}: L_p");
-    assert!(
-        (got("exp_theta0_deg") - truth.theta0_deg).abs() <= 0.5,
-        "{label}: θ0"
-    );
-    assert!(rel(got("exp_e0_j"), truth.e0_j) <= 0.01, "{label}: E0");
-    assert!(
-        rel(got("exp_kleg_kn_m") * 1000.0, truth.kleg_n_per_m) <= k_tol,
-        "{label}: k_leg"
-    );
-    assert!(got("steps_used") >= 4.0, "{label}: steps used");
+    [
+        ("f_s", (got("exp_fs_hz") - truth.fs_hz).abs() <= 0.005),
+        ("DLF1", (got("exp_dlf1") - truth.dlf1).abs() <= 0.005),
+        ("v", rel(got("exp_v_m_s"), truth.v_mps) <= 0.005),
+        ("L_p", rel(got("exp_lp_m"), truth.lp_m) <= 0.01),
+        (
+            "θ0",
+            (got("exp_theta0_deg") - truth.theta0_deg).abs() <= 0.5,
+        ),
+        ("E0", rel(got("exp_e0_j"), truth.e0_j) <= 0.01),
+        (
+            "k_leg",
+            rel(got("exp_kleg_kn_m") * 1000.0, truth.kleg_n_per_m) <= k_tol,
+        ),
+        ("steps used", got("steps_used") >= 4.0),
+    ]
+    .into_iter()
+    .filter(|(_, ok)| !ok)
+    .map(|(name, _)| name)
+    .collect()
 }
 
 /// The heart of issue 12: undamped BM1 and BM2 walks through C3D files written by another
@@ -468,6 +545,138 @@ fn c3d_round_trip_recovers_the_walk() {
         let b = strip(rows(&dir.join("from-csv").join(table)));
         assert!(!a.is_empty());
         assert_eq!(a, b, "{table}: the CSV form differs from the C3D form");
+    }
+}
+
+/// Table 21's slow-walking platform (1.60 Hz, 1.0 m/s²) under plates of 14.2–15.8 kg above
+/// their sensors.
+fn table21_platform() -> Platform {
+    Platform {
+        motion: SineMotion {
+            acceleration_mps2: 1.0,
+            frequency_hz: 1.60,
+            phase_deg: 0.0,
+        },
+        plate_mass_kg: std::array::from_fn(|p| 14.2 + 0.2 * p as f64),
+    }
+}
+
+/// The configuration of a vibrating-floor record: the platform's motion from `source`
+/// (`acceleration: …` or `marker: …`) and the plates' masses.
+fn platform_config(platform: &Platform, source: &str) -> String {
+    let masses: Vec<String> = platform
+        .plate_mass_kg
+        .iter()
+        .map(|m| m.to_string())
+        .collect();
+    format!(
+        "subject: {{ mass_kg: 71.7, leg_length_m: 0.95 }}\nscenario: slow\nplatform:\n  {source}\n  plate_mass_kg: [{}]\n",
+        masses.join(", ")
+    )
+}
+
+/// Issue 12 on a vibrating floor: BM1 and BM2 walks simulated on Table 21's 1.60 Hz,
+/// 1.0 m/s² platform, whose plates read their own inertial force (mass above the sensors ×
+/// the platform's acceleration), written as C3D by the independent writer, come back within
+/// the issue's tolerances once the inertial force is subtracted: BM1 with the platform's
+/// accelerometer channel, BM2 with its markers (differentiated twice). Processed as a rigid
+/// floor, the same records miss (the subtraction is what makes them pass).
+#[test]
+fn vibrating_floor_round_trip_after_the_inertial_subtraction() {
+    if python_c3d().is_none() {
+        return;
+    }
+    let dir = scratch("vibrating");
+    let platform = table21_platform();
+    let sources = [
+        "acceleration: PLATACC",
+        "marker: [PLAT1, PLAT2, PLAT3, PLAT4]",
+    ];
+    for (k, (name, dof)) in [("bm1", Dof::One), ("bm2", Dof::Two)]
+        .into_iter()
+        .enumerate()
+    {
+        let w = walk_on(
+            scenario_params("slow", dof, 0.0),
+            20 + k as u64,
+            Some(&platform),
+        );
+        let (c3d, csv) = write_c3d(&dir, name, &w);
+        let config = platform_config(&platform, sources[k]);
+        let (code, text) = gait_with(&dir, std::slice::from_ref(&c3d), name, &config);
+        assert_eq!(code, 0, "{name}: {text}");
+        let row = &rows(&dir.join(name).join("crossings.parquet"))[0];
+        // k_leg: 1.5 %, not the rigid floor's 1 %: the undamped walker bounces on its legs at
+        // 2.8 Hz on this platform, which the 6 Hz marker filter takes 2 % off (measured:
+        // BM1 +0.72 %, BM2 +1.12 %; docs/records.md).
+        let label = format!("{name} vibrating, {}", sources[k]);
+        check_row(&label, row, &w.truth, 0.015);
+        // The CSV form (the accelerometer as a `_mps2` column) gives the same crossing.
+        let twin = format!("{name}-csv");
+        let (code, text) = gait_with(&dir, &[csv], &twin, &config);
+        assert_eq!(code, 0, "{name}: {text}");
+        let from_csv = &rows(&dir.join(&twin).join("crossings.parquet"))[0];
+        for col in [
+            "exp_fs_hz",
+            "exp_dlf1",
+            "exp_kleg_kn_m",
+            "exp_lp_m",
+            "exp_e0_j",
+        ] {
+            assert_eq!(
+                f(row, col),
+                f(from_csv, col),
+                "{name}: {col}, CSV against C3D"
+            );
+        }
+        // Without the subtraction (a rigid floor's processing) the record misses.
+        let rigid = format!("{name}-rigid");
+        let (_, text) = gait_with(
+            &dir,
+            &[c3d],
+            &rigid,
+            "subject: { mass_kg: 71.7, leg_length_m: 0.95 }\nscenario: slow\n",
+        );
+        let row = &rows(&dir.join(&rigid).join("crossings.parquet"))[0];
+        if s(row, "status") == "ok" {
+            let missed = misses(&format!("{name} as rigid"), row, &w.truth, 0.01);
+            assert!(!missed.is_empty(), "{name}: rigid processing passes too");
+            println!("{name} processed as a rigid floor misses {missed:?}");
+        } else {
+            println!("{name} processed as a rigid floor fails: {text}");
+        }
+    }
+}
+
+/// FORCE_PLATFORM type 4: plates whose channels hold raw volts and whose CAL_MATRIX (a full
+/// matrix with cross-talk, written by the independent writer) turns them into forces and
+/// moments give the crossing of the same walk written with type 2 plates.
+#[test]
+fn type4_plates_apply_their_calibration_matrix() {
+    if python_c3d().is_none() {
+        return;
+    }
+    let dir = scratch("type4");
+    let w = walk(params(Dof::One, 0.0), 5);
+    let (type2, _) = write_c3d(&dir, "type2", &w);
+    let (type4, _) = write_c3d_as(&dir, "type4", &w, &["--type4"]);
+    let (code, text) = gait(&dir, &[type2, type4], "out");
+    assert_eq!(code, 0, "{text}");
+    let rows = rows(&dir.join("out/crossings.parquet"));
+    check_row("type 4", &rows[1], &w.truth, 0.01);
+    for col in [
+        "exp_fs_hz",
+        "exp_dlf1",
+        "exp_v_m_s",
+        "exp_lp_m",
+        "exp_kleg_kn_m",
+        "exp_e0_j",
+    ] {
+        let (a, b) = (f(&rows[0], col), f(&rows[1], col));
+        assert!(
+            (a - b).abs() <= 1e-5 * a.abs(),
+            "{col}: type 2 {a}, type 4 {b}"
+        );
     }
 }
 
@@ -589,4 +798,77 @@ fn configuration_errors_are_located() {
     assert!(text.contains("walkway.yaml:2:"), "{text}");
     assert!(text.contains("feet"), "{text}");
     assert!(!dir.join("out").exists());
+}
+
+/// `records:` in a study: the layout as a study key, with its record files (relative to the
+/// study), read by `stride gait --config STUDY`; an error inside it is located in the study
+/// with its key path; and the study still validates (`stride run` leaves the key alone).
+#[test]
+fn a_study_carries_its_records() {
+    let dir = scratch("study");
+    let w = walk(params(Dof::One, 0.0), 6);
+    std::fs::create_dir_all(dir.join("trials")).unwrap();
+    std::fs::write(dir.join("trials/bm1.csv"), &w.csv).unwrap();
+    let shipped = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/moving-surface-phase.yaml"
+    ))
+    .unwrap();
+    let shipped = shipped.trim_end();
+    let study = dir.join("study.yaml");
+    let stride = |args: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_stride"))
+            .args(args)
+            .output()
+            .unwrap();
+        let text = format!(
+            "{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        (o.status.code(), text)
+    };
+    let (path, out) = (study.to_str().unwrap(), dir.join("out"));
+    std::fs::write(
+        &study,
+        format!(
+            "{shipped}\n\nrecords:\n  files: [trials/bm1.csv]\n  subject: {{ mass_kg: 71.7, leg_length_m: 0.95 }}\n  scenario: normal\n"
+        ),
+    )
+    .unwrap();
+    let (code, text) = stride(&["gait", "--config", path, "-o", out.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{text}");
+    let row = &rows(&out.join("crossings.parquet"))[0];
+    assert!(s(row, "record").ends_with("trials/bm1.csv"), "{row:?}");
+    check_row("records: in a study", row, &w.truth, 0.01);
+    let (code, text) = stride(&["validate", path]);
+    assert_eq!(code, Some(0), "the study with `records:` validates: {text}");
+    // A typo inside `records:`: file, line and key path in the study.
+    std::fs::write(
+        &study,
+        format!(
+            "{shipped}\n\nrecords:\n  files: [trials/bm1.csv]\n  feet: {{ left: [1, 4, 7], rigth: [3] }}\n"
+        ),
+    )
+    .unwrap();
+    let (code, text) = stride(&["gait", "--config", path, "-o", out.to_str().unwrap()]);
+    assert_eq!(code, Some(2), "{text}");
+    let line = shipped.lines().count() + 4;
+    assert!(text.contains(&format!("study.yaml:{line}:")), "{text}");
+    assert!(text.contains("records.feet"), "{text}");
+    // A bad value found after parsing: its key path starts with `records.` too.
+    std::fs::write(
+        &study,
+        format!(
+            "{shipped}\n\nrecords:\n  files: [trials/bm1.csv]\n  platform: {{ acceleration: ACC, plate_mass_kg: -1 }}\n"
+        ),
+    )
+    .unwrap();
+    let (code, text) = stride(&["gait", "--config", path, "-o", out.to_str().unwrap()]);
+    assert_eq!(code, Some(2), "{text}");
+    assert!(
+        text.contains(&format!("study.yaml:{line}:"))
+            && text.contains("records.platform.plate_mass_kg"),
+        "{text}"
+    );
 }
