@@ -38,12 +38,15 @@ pub struct Channel {
     pub samples: Vec<f64>,
 }
 
+/// One g of an accelerometer's units, m/s² (the standard gravity).
+const STANDARD_GRAVITY_MPS2: f64 = 9.80665;
+
 /// An acceleration channel's samples in m/s², or why its units are not an acceleration's.
 fn acceleration_mps2(channel: &Channel) -> Result<Vec<f64>, String> {
     let per_unit = match channel.units.as_str() {
         "m/s2" | "m/s^2" | "m/s²" | "m s-2" => 1.0,
         "mm/s2" | "mm/s^2" | "mm/s²" => 1e-3,
-        "g" => crate::pedestrian::G,
+        "g" => STANDARD_GRAVITY_MPS2,
         other => {
             return Err(format!(
                 "unknown units '{other}' of analog channel {}: stride reads a platform acceleration in m/s2 or g",

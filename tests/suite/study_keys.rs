@@ -134,6 +134,7 @@ const FIXED: &[&str] = &[
     "ExpectSpec.abs_tol",
     "ExpectSpec.source",
     "StudySpec.calibrate",
+    "StudySpec.records",
     "CalibrateSpec.method",
     "CalibrateSpec.samples",
     "CalibrateSpec.targets",
