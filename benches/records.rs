@@ -10,6 +10,9 @@
 //! The crossing is synthetic but consistent: the CoM moves at 1.2 m/s with a 1 cm bounce, the
 //! feet land every 1/1.8 s for 0.65 s, and each leg pushes as a spring (k 19 kN/m, L_p
 //! 1.08 m) along the leg, laid on 3 × 3 plates of 2 m as in the round-trip test.
+//!
+//! Measured at opt-level 1 (`--profile test`) on the shared 2-core machine (load average
+//! about 13): process 8.5 ms, CSV read and process 184 ms (docs/records.md).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::fmt::Write as _;
