@@ -56,6 +56,10 @@ pub struct StudySpec {
     /// Per-run metrics as expressions of the run's metrics and inputs (`runs/` columns).
     #[serde(default)]
     pub derived: BTreeMap<String, super::derived::DerivedSpec>,
+    /// The study's walking-test records and their layout, read by `stride gait --config
+    /// STUDY` (docs/records.md "Configuration"); `stride run` does not read them.
+    #[serde(default)]
+    pub records: Option<serde_json::Value>,
 }
 
 /// Integrator settings (`solver:`).

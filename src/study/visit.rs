@@ -326,6 +326,7 @@ impl Visit for StudySpec {
             expect: _,
             calibrate: _,
             derived: _,
+            records: _,
         } = self;
         solver.visit("solver", Bound::NONE, f);
         structures.visit("structures", Bound::NONE, f);
