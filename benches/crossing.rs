@@ -11,6 +11,10 @@
 //! - And, as `<case>_default`, with the default: `exact_quadratic` at the rule's step
 //!   (docs/models.md "Default step"). Every variant's throughput counts steps of 1 ms, so
 //!   its elements per second are 1 ms crossing-steps per second.
+//! - Lanes: 8 Aberfeldy crossings (MF, and SMD) with their own f_s and mass, solved one by
+//!   one (`lanes_<case>_scalar`) and together in lanes of 4 and 8 (`lanes_<case>_w4`,
+//!   `_w8`), with the default scheme; the bench also prints ns per 1 ms crossing-step of
+//!   each, beside RK4 at 1 ms, with the ratios measured in the same run.
 //! - A crowd on Aberfeldy: 100 pedestrians (MF and SMD alternating) arriving about every 3 s,
 //!   ≈ 15 on the structure at a time, 345 s: the per-step cost should follow the ≈ 15 on the
 //!   structure, not the 100 created.
@@ -21,9 +25,10 @@ mod linear_support;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use linear_support::{aberfeldy, group, zlotnicka};
 use std::hint::black_box;
+use std::time::Instant;
 use stride::pedestrian::linear::LinearPedestrian;
 use stride::solver::modal::rule::{DEFAULT_TOLERANCE, StepBounds};
-use stride::solver::modal::{Integrator, SolverSettings, solve};
+use stride::solver::modal::{Integrator, LANE_WIDTHS, SolverSettings, solve, solve_batch};
 use stride::structure::{ModeShape, SHAPE_DX_M, Structure};
 
 /// `structure` with every shape replaced by its table, as the study runner passes it.
@@ -104,6 +109,96 @@ fn crossing(c: &mut Criterion) {
     bench.finish();
 }
 
+/// 8 crossings of Aberfeldy, f_s 1.50–1.64 Hz and mass 70–84 kg, MF or SMD.
+fn eight(smd: bool) -> Vec<Vec<LinearPedestrian>> {
+    (0..8)
+        .map(|k| {
+            let k = f64::from(k);
+            vec![group(70.0 + 2.0 * k, 1, 1.50 + 0.02 * k, 1.404, 0.27, smd)]
+        })
+        .collect()
+}
+
+/// Best of `n` wall times of `f`, s.
+fn best_of(n: usize, mut f: impl FnMut()) -> f64 {
+    (0..n)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed().as_secs_f64()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn lanes(c: &mut Criterion) {
+    let structure = sampled(aberfeldy());
+    let mut bench = c.benchmark_group("lanes");
+    bench.sample_size(10);
+    let mut table = String::from(
+        "ns per 1 ms crossing-step (best of 5, this run): case | RK4 1 ms | default scalar | lanes 4 | lanes 8 | default vs RK4 | lanes 4 vs scalar | lanes 8 vs scalar\n",
+    );
+    for (name, smd) in [("mf", false), ("smd", true)] {
+        let runs = eight(smd);
+        let rule = runs
+            .iter()
+            .map(|w| {
+                StepBounds::of(&structure, w)
+                    .default_step(Integrator::ExactQuadratic, DEFAULT_TOLERANCE)
+            })
+            .fold(f64::INFINITY, f64::min);
+        let default = SolverSettings {
+            integrator: Integrator::ExactQuadratic,
+            dt_s: rule,
+            ..SolverSettings::default()
+        };
+        let rk4 = SolverSettings::default();
+        let jobs: Vec<_> = runs
+            .iter()
+            .map(|w| (&structure, &w[..], &default))
+            .collect();
+        // Crossing-steps of 1 ms over the 8 crossings.
+        let steps_1ms: u64 = runs
+            .iter()
+            .map(|w| {
+                let r = solve(&structure, w, &rk4).expect("benchmark case solves");
+                r.points[0].acceleration_mps2.len() as u64 - 1
+            })
+            .sum();
+        bench.throughput(Throughput::Elements(steps_1ms));
+        bench.bench_function(format!("lanes_{name}_scalar"), |b| {
+            b.iter(|| solve_batch(black_box(&jobs), 1))
+        });
+        for width in LANE_WIDTHS {
+            bench.bench_function(format!("lanes_{name}_w{width}"), |b| {
+                b.iter(|| solve_batch(black_box(&jobs), width))
+            });
+        }
+        let ns = |s: f64| s * 1e9 / steps_1ms as f64;
+        let t_rk4 = ns(best_of(5, || {
+            for w in &runs {
+                black_box(solve(&structure, w, &rk4).ok());
+            }
+        }));
+        let t_scalar = ns(best_of(5, || {
+            black_box(solve_batch(&jobs, 1));
+        }));
+        let t4 = ns(best_of(5, || {
+            black_box(solve_batch(&jobs, 4));
+        }));
+        let t8 = ns(best_of(5, || {
+            black_box(solve_batch(&jobs, 8));
+        }));
+        table += &format!(
+            "  aberfeldy {name} (dt {rule} s) | {t_rk4:.2} | {t_scalar:.2} | {t4:.2} | {t8:.2} | {:.2}x | {:.2}x | {:.2}x\n",
+            t_rk4 / t_scalar,
+            t_scalar / t4,
+            t_scalar / t8
+        );
+    }
+    bench.finish();
+    eprint!("{table}");
+}
+
 fn setup(c: &mut Criterion) {
     let structure = aberfeldy();
     let mut bench = c.benchmark_group("setup");
@@ -114,5 +209,5 @@ fn setup(c: &mut Criterion) {
     bench.finish();
 }
 
-criterion_group!(benches, crossing, setup);
+criterion_group!(benches, crossing, lanes, setup);
 criterion_main!(benches);

@@ -209,6 +209,26 @@ pub struct Manifest {
     /// The dataset's files (every part and the summary), relative to the study's output
     /// folder, with their size and SHA-256.
     pub files: Vec<ManifestFile>,
+    /// Each scenario's scheme and step, as `stride validate` prints them.
+    pub solvers: Vec<ManifestSolver>,
+}
+
+/// The scheme and step of a scenario's first run (the default rule sets each run's own step
+/// from its own values), so a reader knows what solved the dataset without the study file.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct ManifestSolver {
+    /// Scenario name.
+    pub scenario: String,
+    /// `solver.integrator`'s name, e.g. `exact_quadratic`; None when the run has no solver.
+    pub scheme: Option<String>,
+    /// Time step, s.
+    pub dt_s: Option<f64>,
+    /// `default rule` (no `solver.dt`) or `solver.dt`.
+    pub dt_from: Option<String>,
+    /// Expected relative error of peak and RMS against RK4 at dt/10 (MF/SMD runs).
+    pub expected_error: Option<f64>,
+    /// Why the run has no scheme (no pedestrians, or its error).
+    pub note: Option<String>,
 }
 
 /// A file of the dataset as the manifest lists it.

@@ -329,7 +329,7 @@ fn solve_into(
     tracing::info!(study = %study.spec.study.value, runs = total, shard = %opts.shard, todo, "running");
     let progress = Progress::new(todo);
     let prov = provenance(study);
-    let pipeline = pipeline::Pipeline::new(study);
+    let pipeline = pipeline::Pipeline::new(study).with_lanes(work::lanes_from_env()?);
     let peds_schema = pipeline::pedestrians_schema();
     let mut counters = crate::solver::Counters::default();
     let mut stages = work::Stages {
@@ -360,15 +360,23 @@ fn solve_into(
             Ok::<f64, String>(write_s)
         });
         for (a, b) in chunks {
+            // Runs go in batches of the lane width (consecutive runs, so rows stay in order).
+            let width = pipeline.lanes().max(1) as u64;
             let results: Vec<pipeline::RunResult> = pool.install(|| {
-                (a..b)
+                let batches: Vec<Vec<pipeline::RunResult>> = (a..b)
+                    .step_by(width as usize)
+                    .collect::<Vec<u64>>()
                     .into_par_iter()
-                    .map(|i| {
-                        let r = pipeline.execute(&study.plan(i), opts.series, &spill);
-                        progress.tick();
+                    .map(|first| {
+                        let plans: Vec<_> = (first..(first + width).min(b))
+                            .map(|i| study.plan(i))
+                            .collect();
+                        let r = pipeline.execute_batch(&plans, opts.series, &spill);
+                        r.iter().for_each(|_| progress.tick());
                         r
                     })
-                    .collect()
+                    .collect();
+                batches.into_iter().flatten().collect()
             });
             let mut part = Part {
                 first: a,
@@ -664,9 +672,43 @@ pub fn finalize(
             .map(|(n, s)| (n.to_string(), *s))
             .collect(),
         files,
+        solvers: manifest_solvers(study),
     };
     output::write_manifest(dir, &manifest).map_err(io)?;
     Ok((stages, failed))
+}
+
+/// Each scenario's scheme and step for the manifest (what `validate` prints).
+fn manifest_solvers(study: &Study) -> Vec<output::ManifestSolver> {
+    study
+        .plans
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let scenario = p.name.clone();
+            use crate::study::names::Named;
+            match crate::study::build::first_run_choice(study, i) {
+                Ok(Ok(c)) => output::ManifestSolver {
+                    scenario,
+                    scheme: Some(c.scheme.name().to_string()),
+                    dt_s: Some(c.dt_s),
+                    dt_from: Some(c.dt_from().to_string()),
+                    expected_error: c.expected_error,
+                    note: None,
+                },
+                Ok(Err(why)) => output::ManifestSolver {
+                    scenario,
+                    note: Some(why.to_string()),
+                    ..Default::default()
+                },
+                Err(e) => output::ManifestSolver {
+                    scenario,
+                    note: Some(format!("the run fails: {e}")),
+                    ..Default::default()
+                },
+            }
+        })
+        .collect()
 }
 
 /// The summary group of run `index`: scenario, case and grid coordinates (samples pooled).

@@ -239,6 +239,8 @@ impl RunsLayout {
 pub struct Pipeline<'a> {
     study: &'a Study,
     runs: RunsLayout,
+    /// Lane width of the MF/SMD solver ([`modal::solve_batch`]; 1 solves each run alone).
+    lanes: usize,
 }
 
 /// The runner's [`SeriesWriter`] is where a solve streams its series.
@@ -258,7 +260,18 @@ impl<'a> Pipeline<'a> {
         Pipeline {
             study,
             runs: RunsLayout::new(study),
+            lanes: 1,
         }
+    }
+
+    /// This pipeline solving MF/SMD runs `lanes` at a time in [`execute_batch`](Self::execute_batch).
+    pub fn with_lanes(self, lanes: usize) -> Self {
+        Pipeline { lanes, ..self }
+    }
+
+    /// The lane width.
+    pub fn lanes(&self) -> usize {
+        self.lanes
     }
 
     /// Columns of `runs/` parts: identity, every varying input, status, and the structure
@@ -275,10 +288,77 @@ impl<'a> Pipeline<'a> {
     /// Solve one run, its time series (when `series` or its scenario's `record` asks)
     /// streamed to a temporary file in `spill`; never panics on bad values drawn at run time.
     pub fn execute(&self, plan: &RunPlan, series: bool, spill: &Path) -> RunResult {
+        let mut begun = self.begin(plan, series, spill);
+        let solved = self.solve(&mut begun, None);
+        self.conclude(begun, solved)
+    }
+
+    /// Solve `plans` as [`execute`](Self::execute) does each, their MF/SMD runs without series
+    /// advanced together in lanes of this pipeline's width ([`modal::solve_batch`]): the
+    /// same rows, in the same order.
+    pub fn execute_batch(&self, plans: &[RunPlan], series: bool, spill: &Path) -> Vec<RunResult> {
+        if self.lanes <= 1 || plans.len() < 2 {
+            return plans
+                .iter()
+                .map(|p| self.execute(p, series, spill))
+                .collect();
+        }
+        let begun: Vec<Begun<'_>> = plans.iter().map(|p| self.begin(p, series, spill)).collect();
+        let lap = Lap::start();
+        let batched: Vec<usize> = (0..begun.len())
+            .filter(|&i| begun[i].writer.is_none() && matches!(begun[i].prep, Some(Prep::Modal(_))))
+            .collect();
+        let jobs: Vec<modal::Job<'_>> = batched
+            .iter()
+            .filter_map(|&i| match &begun[i].prep {
+                Some(Prep::Modal(j)) => Some((&j.structure, &j.pedestrians[..], &j.settings)),
+                _ => None,
+            })
+            .collect();
+        let mut responses: Vec<Option<_>> = (0..begun.len()).map(|_| None).collect();
+        for (&i, r) in batched.iter().zip(modal::solve_batch(&jobs, self.lanes)) {
+            responses[i] = Some(r);
+        }
+        let share = lap.elapsed_s() / batched.len().max(1) as f64;
+        let mut results = Vec::with_capacity(begun.len());
+        for (mut b, response) in begun.into_iter().zip(responses) {
+            if response.is_some() {
+                b.stages.solve_s += share;
+            }
+            b.lap = Lap::start();
+            let solved = self.solve(&mut b, response);
+            results.push(self.conclude(b, solved));
+        }
+        results
+    }
+
+    /// The solve of a begun run: its MF/SMD `response` when solved in a batch, else solved
+    /// here (its series streamed to its writer).
+    fn solve(
+        &self,
+        b: &mut Begun<'_>,
+        response: Option<Result<modal::ModalResponse, crate::solver::SolverError>>,
+    ) -> Result<Solved, String> {
+        match (b.prep.take(), response) {
+            (Some(Prep::Done(solved)), _) => solved,
+            (Some(Prep::Modal(job)), Some(response)) => self.finish_modal(job, response, b),
+            (Some(Prep::Modal(job)), None) => {
+                let sink = b.writer.as_mut().map(|w| w as &mut dyn SeriesSink);
+                let r = modal::solve_into(&job.structure, &job.pedestrians, &job.settings, sink);
+                b.lap.lap(&mut b.stages.solve_s);
+                self.finish_modal(job, r, b)
+            }
+            (None, _) => Err("the run was not prepared".into()),
+        }
+    }
+
+    /// A run up to its MF/SMD solve: its identity row, its series writer, and its inputs (or
+    /// its whole solve, for the other kinds of run).
+    fn begin<'p>(&self, plan: &'p RunPlan, series: bool, spill: &Path) -> Begun<'p> {
         let study = self.study;
         let mut stages = Stages::default();
         let mut lap = Lap::start();
-        let mut run = self.runs.identity(study, plan);
+        let run = self.runs.identity(study, plan);
         let scenario = &study.spec.scenarios[plan.scenario];
         let mut writer = (series || scenario.record).then(|| {
             let id = plan.id_hex();
@@ -287,12 +367,33 @@ impl<'a> Pipeline<'a> {
             let name = format!("{}.spill.tmp", crate::output::part_name(plan.index));
             SeriesWriter::new(spill.join(name), id, every)
         });
-        let solved = self.solve(
+        let prep = self.prepare(
             plan,
             scenario,
             writer.as_mut().map(|w| w as &mut dyn SeriesSink),
             (&mut lap, &mut stages),
         );
+        Begun {
+            plan,
+            run,
+            writer,
+            prep: Some(prep),
+            lap,
+            stages,
+        }
+    }
+
+    /// The rows of a run begun by [`begin`](Self::begin), from what its solve gave.
+    fn conclude(&self, begun: Begun<'_>, solved: Result<Solved, String>) -> RunResult {
+        let Begun {
+            plan,
+            mut run,
+            writer,
+            mut lap,
+            mut stages,
+            ..
+        } = begun;
+        let scenario = &self.study.spec.scenarios[plan.scenario];
         let result = match solved {
             Ok(s) => {
                 run.set(self.runs.status, Value::Str("ok".into()));
@@ -442,16 +543,55 @@ pub fn pedestrians_schema() -> Schema {
         .collect()
 }
 
+/// A run begun: its identity row, series writer, inputs and stage times so far.
+struct Begun<'p> {
+    plan: &'p RunPlan,
+    run: Cells,
+    writer: Option<SeriesWriter>,
+    prep: Option<Prep>,
+    lap: Lap,
+    stages: Stages,
+}
+
+/// A run's state before its MF/SMD solve: solved already (or failed), or the solver's inputs.
+enum Prep {
+    Done(Result<Solved, String>),
+    Modal(ModalJob),
+}
+
+/// An MF/SMD run's solver inputs, and what its rows need besides the response.
+struct ModalJob {
+    members: Vec<build::Member>,
+    uk: Option<UkNaFactors>,
+    structure: crate::structure::Structure,
+    pedestrians: Vec<LinearPedestrian>,
+    settings: SolverSettings,
+}
+
 /// Solve one run with the solver of its pedestrians' model (the only place that dispatches on
 /// it), then take the structure metrics and rows from the response the same way for both.
 impl Pipeline<'_> {
-    fn solve(
+    /// Everything of a run before the MF/SMD solve (bipedal and guideline runs solve here).
+    fn prepare(
+        &self,
+        plan: &RunPlan,
+        scenario: &ScenarioSpec,
+        sink: Option<&mut dyn SeriesSink>,
+        laps: (&mut Lap, &mut Stages),
+    ) -> Prep {
+        match self.prepare_or_fail(plan, scenario, sink, laps) {
+            Ok(prep) => prep,
+            Err(e) => Prep::Done(Err(e)),
+        }
+    }
+
+    fn prepare_or_fail(
         &self,
         plan: &RunPlan,
         scenario: &ScenarioSpec,
         sink: Option<&mut dyn SeriesSink>,
         (lap, stages): (&mut Lap, &mut Stages),
-    ) -> Result<Solved, String> {
+    ) -> Result<Prep, String> {
         let study = self.study;
         let picks = &plan.picks;
         if let Some(path) = study.bad_expr(plan) {
@@ -463,7 +603,7 @@ impl Pipeline<'_> {
         if let (Some(_), Surface::Modal(structure)) = (&scenario.guideline, &surface) {
             let named = super::verdicts::run_row(study, plan, scenario, structure, uk.as_ref())?;
             lap.lap(&mut stages.solve_s);
-            return Ok(Solved {
+            return Ok(Prep::Done(Ok(Solved {
                 members: Vec::new(),
                 warnings: None,
                 points: Vec::new(),
@@ -472,7 +612,7 @@ impl Pipeline<'_> {
                 pedestrians: Vec::new(),
                 events: Vec::new(),
                 counters: Counters::default(),
-            });
+            })));
         }
         let members = build::members(study, plan, scenario)?;
         if let (true, None, Surface::Modal(structure)) =
@@ -480,7 +620,7 @@ impl Pipeline<'_> {
         {
             // Only streams, and none had an arrival: the structure stays at rest.
             let at_rest = vec![PointMetrics::at_rest(); structure.points.len()];
-            return Ok(Solved {
+            return Ok(Prep::Done(Ok(Solved {
                 members,
                 warnings: None,
                 points: self.runs.point_metrics(&structure.points, at_rest),
@@ -489,14 +629,13 @@ impl Pipeline<'_> {
                 pedestrians: Vec::new(),
                 events: Vec::new(),
                 counters: Counters::default(),
-            });
+            })));
         }
         let duration_s = scenario.duration.as_ref().map(|d| d.get(picks));
         let tail_s = scenario.tail.as_ref().map_or(0.0, |t| t.get(picks));
         let first = &study.spec.cohorts[&scenario.pedestrians[0].cohort.value];
-        let mut warned = None;
-        let counters;
-        let (points, pedestrians, events) = if matches!(first.model.value, ModelSpec::Bipedal(_)) {
+        if matches!(first.model.value, ModelSpec::Bipedal(_)) {
+            let mut warned = None;
             let (pedestrians, warnings) = build::bipedal_pedestrians(study, scenario, &members)?;
             for w in &warnings {
                 tracing::warn!(run = %plan.id_hex(), "{w}");
@@ -521,50 +660,73 @@ impl Pipeline<'_> {
             let response = bipedal::simulate_into(&surface, &pedestrians, &settings, sink)
                 .map_err(|e| build::solver_error(scenario, &members, e))?;
             lap.lap(&mut stages.solve_s);
-            counters = response.counters;
             let rows = bipedal_rows(&pedestrians, &response);
             let events: Vec<GaitEvent> = response
                 .pedestrians
                 .iter()
                 .flat_map(|o| o.events.iter().copied())
                 .collect();
-            (self.respond(&response, &surface)?, rows, events)
-        } else {
-            let Surface::Modal(structure) = &surface else {
-                return Err("moving-force and SMD pedestrians need a modal structure".into());
-            };
-            let pedestrians = members
-                .iter()
-                .map(|m| build::linear_pedestrian(study, scenario, m))
-                .collect::<Result<Vec<_>, _>>()?;
-            let choice = build::modal_solver(&study.spec.solver, picks, structure, &pedestrians)?;
-            build::check_steps(scenario, (duration_s, tail_s, choice.dt_s))?;
-            let settings = SolverSettings {
-                dt_s: choice.dt_s,
-                integrator: choice.integrator,
-                tail_s,
-                duration_s,
-                // The series stream to `sink`; none is kept in the response.
-                record_series: false,
-            };
-            lap.lap(&mut stages.build_s);
-            let response = modal::solve_into(structure, &pedestrians, &settings, sink)
-                .map_err(|e| build::solver_error(scenario, &members, e))?;
-            lap.lap(&mut stages.solve_s);
-            counters = response.counters;
-            let rows = linear_rows(&pedestrians, &response.pedestrians);
-            (self.respond(&response, &surface)?, rows, Vec::new())
+            let points = self.respond(&response, &surface)?;
+            lap.lap(&mut stages.metrics_s);
+            return Ok(Prep::Done(Ok(Solved {
+                members,
+                warnings: warned,
+                points,
+                named: Row::new(),
+                uk,
+                pedestrians: rows,
+                events,
+                counters: response.counters,
+            })));
+        }
+        let Surface::Modal(structure) = surface else {
+            return Err("moving-force and SMD pedestrians need a modal structure".into());
         };
-        lap.lap(&mut stages.metrics_s);
-        Ok(Solved {
+        let pedestrians = members
+            .iter()
+            .map(|m| build::linear_pedestrian(study, scenario, m))
+            .collect::<Result<Vec<_>, _>>()?;
+        let choice = build::modal_solver(&study.spec.solver, picks, &structure, &pedestrians)?;
+        build::check_steps(scenario, (duration_s, tail_s, choice.dt_s))?;
+        let settings = SolverSettings {
+            dt_s: choice.dt_s,
+            integrator: choice.integrator,
+            tail_s,
+            duration_s,
+            // The series stream to `sink`; none is kept in the response.
+            record_series: false,
+        };
+        lap.lap(&mut stages.build_s);
+        Ok(Prep::Modal(ModalJob {
             members,
-            warnings: warned,
+            uk,
+            structure,
+            pedestrians,
+            settings,
+        }))
+    }
+
+    /// The rows' contents of an MF/SMD run from its response.
+    fn finish_modal(
+        &self,
+        job: ModalJob,
+        response: Result<modal::ModalResponse, crate::solver::SolverError>,
+        begun: &mut Begun<'_>,
+    ) -> Result<Solved, String> {
+        let scenario = &self.study.spec.scenarios[begun.plan.scenario];
+        let response = response.map_err(|e| build::solver_error(scenario, &job.members, e))?;
+        let rows = linear_rows(&job.pedestrians, &response.pedestrians);
+        let points = self.respond(&response, &Surface::Modal(job.structure))?;
+        begun.lap.lap(&mut begun.stages.metrics_s);
+        Ok(Solved {
+            members: job.members,
+            warnings: None,
             points,
             named: Row::new(),
-            uk,
-            pedestrians,
-            events,
-            counters,
+            uk: job.uk,
+            pedestrians: rows,
+            events: Vec::new(),
+            counters: response.counters,
         })
     }
 

@@ -67,11 +67,37 @@ impl Lap {
         Lap(Instant::now())
     }
 
+    /// Seconds since the start or the last lap.
+    pub fn elapsed_s(&self) -> f64 {
+        self.0.elapsed().as_secs_f64()
+    }
+
     /// Add the time since the start or the last lap to `stage`, and start the next lap.
     pub fn lap(&mut self, stage: &mut f64) {
         let now = Instant::now();
         *stage += (now - self.0).as_secs_f64();
         self.0 = now;
+    }
+}
+
+/// Environment variable that sets the lane width of the MF/SMD solver (docs/performance.md
+/// "Lanes"): 1 solves each run alone, 4 or 8 advance that many runs together.
+pub const LANES_ENV: &str = "STRIDE_LANES";
+
+/// Lane width when [`LANES_ENV`] is not set.
+pub const DEFAULT_LANES: usize = 4;
+
+/// The lane width [`LANES_ENV`] asks for (default [`DEFAULT_LANES`]); an error naming the
+/// variable for any other value than 1, 4 or 8. Lanes change no result, only the speed.
+pub fn lanes_from_env() -> Result<usize, String> {
+    let Ok(text) = std::env::var(LANES_ENV) else {
+        return Ok(DEFAULT_LANES);
+    };
+    match text.trim().parse::<usize>() {
+        Ok(n) if n == 1 || crate::solver::modal::LANE_WIDTHS.contains(&n) => Ok(n),
+        _ => Err(format!(
+            "{LANES_ENV}={text}: the lane width must be 1 (each run alone), 4 or 8"
+        )),
     }
 }
 

@@ -129,24 +129,6 @@ pub struct ModalChoice {
 }
 
 impl ModalChoice {
-    /// The scheme and step as `validate` prints them.
-    pub fn describe(&self) -> String {
-        let scheme = Scheme::all()
-            .into_iter()
-            .find(|s| s.modal() == Some(self.integrator))
-            .map_or("?", Scheme::name);
-        let from = if self.default_dt {
-            "default rule"
-        } else {
-            "solver.dt"
-        };
-        format!(
-            "{scheme}, dt {} s ({from}; expected error {:.2} % of RK4 at dt/10)",
-            self.dt_s,
-            100.0 * self.expected_error
-        )
-    }
-
     /// A warning when a user's step is beyond the rule: the error to expect, and the step
     /// that holds the tolerance.
     pub fn warning(&self) -> Option<String> {
@@ -763,15 +745,43 @@ pub fn bipedal_pedestrians(
 /// Tables A.4 and 42).
 const CONVERGE_START_ZDOT_MPS: f64 = -0.2;
 
-/// The scheme and step of scenario `index`'s first run as `validate` prints them, and the
-/// warning `validate` and `run` give when its `solver.dt` is beyond the rule (the default
-/// rule sets each run's own step from its own values).
-pub fn first_run_solver(study: &Study, index: usize) -> Result<(String, Option<String>), RunError> {
+/// The scheme and step a run takes, as `validate` prints them and the manifest records them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolverChoice {
+    /// The scheme (`solver.integrator`'s name).
+    pub scheme: Scheme,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Whether the step is the default's (no `solver.dt`).
+    pub default_dt: bool,
+    /// Expected relative error of peak and RMS against RK4 at dt/10 (MF/SMD runs).
+    pub expected_error: Option<f64>,
+    /// Why this step may be too large, when it is a user's beyond the rule.
+    pub warning: Option<String>,
+}
+
+impl SolverChoice {
+    /// Where the step comes from: `default rule` or `solver.dt`.
+    pub fn dt_from(&self) -> &'static str {
+        if self.default_dt {
+            "default rule"
+        } else {
+            "solver.dt"
+        }
+    }
+}
+
+/// The scheme and step of scenario `index`'s first run (the default rule sets each run's own
+/// step from its own values); `Err` with the reason when that run has no solver to choose.
+pub fn first_run_choice(
+    study: &Study,
+    index: usize,
+) -> Result<Result<SolverChoice, &'static str>, RunError> {
     let plan = study.plan(study.plans[index].first_run);
     let scenario = &study.spec.scenarios[index];
     let members = members(study, &plan, scenario)?;
     let Some(first) = members.first() else {
-        return Ok(("no pedestrians in its first run".into(), None));
+        return Ok(Err("no pedestrians in its first run"));
     };
     let cohort = &study.spec.cohorts[&scenario.pedestrians[first.entry].cohort.value];
     if matches!(cohort.model.value, ModelSpec::Bipedal(_)) {
@@ -780,13 +790,18 @@ pub fn first_run_solver(study: &Study, index: usize) -> Result<(String, Option<S
             GaitIntegrator::Rk4 => Scheme::Rk4,
             GaitIntegrator::Ab4 => Scheme::Ab4,
         };
-        return Ok((format!("{}, dt {dt_s} s", scheme.name()), None));
+        return Ok(Ok(SolverChoice {
+            scheme,
+            dt_s,
+            default_dt: study.spec.solver.dt.is_none(),
+            expected_error: None,
+            warning: None,
+        }));
     }
     let (Surface::Modal(structure), _) = surface(study, &scenario.structure.value, &plan.picks)?
     else {
-        return Ok((
-            "moving-force and SMD pedestrians need a modal structure".into(),
-            None,
+        return Ok(Err(
+            "moving-force and SMD pedestrians need a modal structure",
         ));
     };
     let pedestrians = members
@@ -794,5 +809,38 @@ pub fn first_run_solver(study: &Study, index: usize) -> Result<(String, Option<S
         .map(|m| linear_pedestrian(study, scenario, m))
         .collect::<Result<Vec<_>, _>>()?;
     let choice = modal_solver(&study.spec.solver, &plan.picks, &structure, &pedestrians)?;
-    Ok((choice.describe(), choice.warning()))
+    let scheme = match choice.integrator {
+        Integrator::Rk4 => Scheme::Rk4,
+        Integrator::Exact => Scheme::Exact,
+        Integrator::ExactQuadratic => Scheme::ExactQuadratic,
+    };
+    Ok(Ok(SolverChoice {
+        scheme,
+        dt_s: choice.dt_s,
+        default_dt: choice.default_dt,
+        expected_error: Some(choice.expected_error),
+        warning: choice.warning(),
+    }))
+}
+
+/// The scheme and step of scenario `index`'s first run as `validate` prints them, and the
+/// warning `validate` and `run` give when its `solver.dt` is beyond the rule (the default
+/// rule sets each run's own step from its own values).
+pub fn first_run_solver(study: &Study, index: usize) -> Result<(String, Option<String>), RunError> {
+    Ok(match first_run_choice(study, index)? {
+        Err(why) => (why.to_string(), None),
+        Ok(c) => {
+            let text = match c.expected_error {
+                Some(e) => format!(
+                    "{}, dt {} s ({}; expected error {:.2} % of RK4 at dt/10)",
+                    c.scheme.name(),
+                    c.dt_s,
+                    c.dt_from(),
+                    100.0 * e
+                ),
+                None => format!("{}, dt {} s", c.scheme.name(), c.dt_s),
+            };
+            (text, c.warning)
+        }
+    })
 }

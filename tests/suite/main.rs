@@ -17,6 +17,8 @@ mod cli_errors;
 mod direction;
 mod expressions;
 mod fast_defaults;
+mod fast_lanes;
+mod fast_manifest;
 mod fuzz;
 mod gait_records;
 mod guideline_core;

@@ -23,19 +23,19 @@ use nalgebra::{Matrix4, Matrix5};
 
 /// Exact step of ẍ + d ẋ + ω² x = q(t) for q linear over the step.
 #[derive(Clone, Copy, Debug)]
-struct Propagator {
+pub(super) struct Propagator {
     /// E, row-major.
-    e: [[f64; 2]; 2],
+    pub(super) e: [[f64; 2]; 2],
     /// Response to q at the step start.
-    g0: [f64; 2],
+    pub(super) g0: [f64; 2],
     /// Response to q at the step end.
-    g1: [f64; 2],
+    pub(super) g1: [f64; 2],
 }
 
 /// The response (y, ẏ) over a step to the curvature of a quadratic forcing: for q through
 /// q0, qm, q1 at the step's start, middle and end, the exact step is the linear one
 /// ([`Propagator`]) plus this gain times δ = qm − (q0 + q1)/2.
-fn curvature_gain(omega_sq: f64, damping_per_s: f64, dt_s: f64) -> [f64; 2] {
+pub(super) fn curvature_gain(omega_sq: f64, damping_per_s: f64, dt_s: f64) -> [f64; 2] {
     let h = dt_s;
     // Augmented with q(t) = c0 + c1 s + c2 s², s = t/h: columns 2..4 of the exponential give
     // the responses G0, G1, G2 to c0, c1, c2; δ's Lagrange basis 4 s (1 − s) gives 4 (G1 − G2).
@@ -54,7 +54,7 @@ fn curvature_gain(omega_sq: f64, damping_per_s: f64, dt_s: f64) -> [f64; 2] {
 impl Propagator {
     /// From ω² = k/m (1/s²) and d = c/m (1/s): the exponential of the oscillator augmented
     /// with q(t) = q0 + (q1 − q0) t/h, whose last two columns give g0 + g1 and g1.
-    fn new(omega_sq: f64, damping_per_s: f64, dt_s: f64) -> Self {
+    pub(super) fn new(omega_sq: f64, damping_per_s: f64, dt_s: f64) -> Self {
         let h = dt_s;
         #[rustfmt::skip]
         let augmented = Matrix4::new(
@@ -75,14 +75,14 @@ impl Propagator {
 /// A body's propagator and how its interaction force at the step end depends on the surface
 /// there: F_int = c_p ŵ + k_p û + α u̇_s + β u_s, with (û, ŵ) its free-motion predictor.
 #[derive(Clone, Copy, Debug)]
-struct BodyPropagator {
-    step: Propagator,
-    alpha_n_s_per_m: f64,
-    beta_n_per_m: f64,
+pub(super) struct BodyPropagator {
+    pub(super) step: Propagator,
+    pub(super) alpha_n_s_per_m: f64,
+    pub(super) beta_n_per_m: f64,
 }
 
 impl BodyPropagator {
-    fn new(b: &BodyCoefficients, dt_s: f64) -> Self {
+    pub(super) fn new(b: &BodyCoefficients, dt_s: f64) -> Self {
         let (c, k, m) = (b.damping_n_s_per_m, b.stiffness_n_per_m, b.mass_kg);
         let step = Propagator::new(k / m, c / m, dt_s);
         let [g1u, g1w] = step.g1;
@@ -262,7 +262,7 @@ impl<V: ModeVector> ActiveGroup<'_, V, ExactBody> {
 /// Solve (I − Q) x = b in place (`q` row-major n × n, overwritten): Gaussian elimination
 /// without pivoting, sound since Q is O(h) small. The pivots are inverted from Q alone, so
 /// b (which carries the state) meets multiplications only.
-fn solve_near_identity(q: &mut [f64], b: &mut [f64]) {
+pub(super) fn solve_near_identity(q: &mut [f64], b: &mut [f64]) {
     let n = b.len();
     if n == 1 {
         b[0] *= 1.0 / (1.0 - q[0]);

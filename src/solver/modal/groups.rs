@@ -21,7 +21,7 @@ pub(super) struct PhaseClock {
 
 impl PhaseClock {
     /// The clock of `group` at half step `k`.
-    fn at(group: &Group, k: u64, half_dt_s: f64) -> Self {
+    pub(super) fn at(group: &Group, k: u64, half_dt_s: f64) -> Self {
         let rotation = match &group.pacing {
             Pacing::Constant { fs_hz } => {
                 Some((std::f64::consts::TAU * fs_hz * half_dt_s).sin_cos())
@@ -46,7 +46,7 @@ impl PhaseClock {
 
     /// Move to the next half step.
     #[inline(always)]
-    fn advance(&mut self, group: &Group, half_dt_s: f64) {
+    pub(super) fn advance(&mut self, group: &Group, half_dt_s: f64) {
         self.k += 1;
         match self.rotation {
             Some((rs, rc)) if !self.k.is_multiple_of(RESYNC_HALF_STEPS) => {
@@ -135,23 +135,14 @@ impl<'a, V: ModeVector, B: Default> ActiveGroup<'a, V, B> {
     /// Fill input `slot` at the clock's half step; returns whether the group is on.
     #[inline(always)]
     fn sample(&mut self, slot: usize, half_dt_s: f64, modes: &[ModeCoefficients]) -> bool {
-        let g = self.group;
-        let t_s = self.clock.k as f64 * half_dt_s;
-        let on = t_s >= g.on_s && t_s <= g.off_s;
-        let phi = self.phi[slot].values_mut();
-        if on {
-            let x_m = g.x_start_m + g.velocity_mps * (t_s - g.on_s);
-            for (v, mode) in phi.iter_mut().zip(modes) {
-                *v = mode.table.value(x_m);
-            }
-            if g.mode_sign {
-                phi.iter_mut().for_each(|v| *v = v.abs());
-            }
-            self.force_n[slot] = -g.weight_n * g.load.factor(self.clock.sin, self.clock.cos);
-        } else {
-            phi.fill(0.0);
-            self.force_n[slot] = 0.0;
-        }
+        let (on, force_n) = sample_at(
+            self.group,
+            &self.clock,
+            half_dt_s,
+            modes,
+            self.phi[slot].values_mut(),
+        );
+        self.force_n[slot] = force_n;
         on
     }
 
@@ -184,6 +175,42 @@ impl<'a, V: ModeVector, B: Default> ActiveGroup<'a, V, B> {
     }
 }
 
+/// `group`'s mode-shape values (into `phi`, per mode) and load −N F_p(t) at `clock`'s half
+/// step, zero where it is off; and whether it is on.
+#[inline(always)]
+pub(super) fn sample_at(
+    g: &Group,
+    clock: &PhaseClock,
+    half_dt_s: f64,
+    modes: &[ModeCoefficients],
+    phi: &mut [f64],
+) -> (bool, f64) {
+    let t_s = clock.k as f64 * half_dt_s;
+    let on = t_s >= g.on_s && t_s <= g.off_s;
+    if on {
+        let x_m = g.x_start_m + g.velocity_mps * (t_s - g.on_s);
+        for (v, mode) in phi.iter_mut().zip(modes) {
+            *v = mode.table.value(x_m);
+        }
+        if g.mode_sign {
+            phi.iter_mut().for_each(|v| *v = v.abs());
+        }
+        (on, -g.weight_n * g.load.factor(clock.sin, clock.cos))
+    } else {
+        phi.fill(0.0);
+        (on, 0.0)
+    }
+}
+
+/// The order in which `groups` enter the active set: by entry time, ties latest in the
+/// input first (the order of the active set, and of the sums over it).
+pub(super) fn activation_order(groups: &[Group]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..groups.len()).collect();
+    order.sort_by(|&a, &b| groups[b].on_s.total_cmp(&groups[a].on_s));
+    order.reverse();
+    order
+}
+
 /// The groups on the structure during the current step: fed from the groups not yet on, in
 /// entry order, and pruned once a group has left, keeping its body peak.
 pub(super) struct ActiveSet<'a, V, B> {
@@ -199,8 +226,8 @@ pub(super) struct ActiveSet<'a, V, B> {
 impl<'a, V: ModeVector, B: Default> ActiveSet<'a, V, B> {
     pub(super) fn new(model: &'a LinearSystem) -> Self {
         let groups = &model.groups[..];
-        let mut pending: Vec<usize> = (0..groups.len()).collect();
-        pending.sort_by(|&a, &b| groups[b].on_s.total_cmp(&groups[a].on_s));
+        let mut pending = activation_order(groups);
+        pending.reverse();
         Self {
             groups,
             pending,

@@ -15,6 +15,7 @@
 
 mod exact;
 mod groups;
+mod lanes;
 mod record;
 mod rk4;
 pub mod rule;
@@ -115,67 +116,227 @@ pub fn solve_into(
     settings: &SolverSettings,
     sink: Option<&mut dyn SeriesSink>,
 ) -> Result<ModalResponse, SolverError> {
-    let model = LinearSystem::new(structure, pedestrians, settings)?;
-    let end_s = run_end_s(structure.length_m, pedestrians, settings)?;
-    let steps = (end_s / settings.dt_s - 1e-9).ceil().max(1.0);
-    if steps > MAX_SAMPLES {
-        return Err(SolverError::TooManySteps {
-            steps,
-            dt_s: settings.dt_s,
-            limit: MAX_SAMPLES,
-        });
+    Prepared::new(structure, pedestrians, settings)?.solve(settings.integrator, sink)
+}
+
+/// Lane widths [`solve_batch`] takes besides 1 (scalar).
+pub const LANE_WIDTHS: [usize; 2] = [4, 8];
+
+/// One run's inputs for [`solve_batch`].
+pub type Job<'a> = (&'a Structure, &'a [LinearPedestrian], &'a SolverSettings);
+
+/// [`solve`] each of `jobs` (without series: `record_series` is ignored), advancing runs in
+/// lanes of `lanes` (one of [`LANE_WIDTHS`]; any other value solves each run alone):
+/// consecutive runs that share their scheme, step and layout (docs/performance.md "Lanes")
+/// step together, one per lane. Each response is the one [`solve`] gives, to the bit.
+pub fn solve_batch(jobs: &[Job<'_>], lanes: usize) -> Vec<Result<ModalResponse, SolverError>> {
+    let prepared: Vec<Result<Prepared, SolverError>> = jobs
+        .iter()
+        .map(|&(structure, pedestrians, settings)| {
+            Prepared::new(
+                structure,
+                pedestrians,
+                &SolverSettings {
+                    record_series: false,
+                    ..settings.clone()
+                },
+            )
+        })
+        .collect();
+    let keys = lane_keys(&prepared, jobs);
+    let mut out: Vec<Option<Result<ModalResponse, SolverError>>> =
+        (0..jobs.len()).map(|_| None).collect();
+    let mut prepared: Vec<Option<Result<Prepared, SolverError>>> =
+        prepared.into_iter().map(Some).collect();
+    for batch in batches(&keys, lanes) {
+        let i = batch.start;
+        if batch.len() == 1 {
+            out[i] = prepared[i]
+                .take()
+                .map(|p| p.and_then(|p| p.solve(jobs[i].2.integrator, None)));
+            continue;
+        }
+        let runs: Vec<Prepared> = prepared[batch.clone()]
+            .iter_mut()
+            .filter_map(|p| p.take().and_then(Result::ok))
+            .collect();
+        let lane_runs: Vec<lanes::LaneRun<'_>> = runs
+            .iter()
+            .map(|p| lanes::LaneRun {
+                model: &p.model,
+                steps: p.steps,
+            })
+            .collect();
+        let integrator = jobs[i].2.integrator;
+        let quadratic = integrator == Integrator::ExactQuadratic;
+        let outputs = match (runs[0].model.modes.len(), lanes) {
+            (1, 8) => lanes::solve::<1, 8>(&lane_runs, quadratic),
+            (2, 8) => lanes::solve::<2, 8>(&lane_runs, quadratic),
+            (3, 8) => lanes::solve::<3, 8>(&lane_runs, quadratic),
+            (1, _) => lanes::solve::<1, 4>(&lane_runs, quadratic),
+            (2, _) => lanes::solve::<2, 4>(&lane_runs, quadratic),
+            _ => lanes::solve::<3, 4>(&lane_runs, quadratic),
+        };
+        drop(lane_runs);
+        for ((slot, run), o) in out[batch].iter_mut().zip(runs).zip(outputs) {
+            *slot = Some(o.map(|o| run.respond(o, integrator)));
+        }
     }
-    let steps = steps as usize;
-    let window = window(structure.length_m, pedestrians, settings.dt_s, steps);
-    let out = match (settings.integrator, model.modes.len()) {
-        (Integrator::Rk4, 1) => rk4::step_loop::<[f64; 1]>(&model, steps, sink),
-        (Integrator::Rk4, 2) => rk4::step_loop::<[f64; 2]>(&model, steps, sink),
-        (Integrator::Rk4, 3) => rk4::step_loop::<[f64; 3]>(&model, steps, sink),
-        (Integrator::Rk4, _) => rk4::step_loop::<Vec<f64>>(&model, steps, sink),
-        (Integrator::Exact, 1) => exact::step_loop::<[f64; 1], false>(&model, steps, sink),
-        (Integrator::Exact, 2) => exact::step_loop::<[f64; 2], false>(&model, steps, sink),
-        (Integrator::Exact, 3) => exact::step_loop::<[f64; 3], false>(&model, steps, sink),
-        (Integrator::Exact, _) => exact::step_loop::<Vec<f64>, false>(&model, steps, sink),
-        (Integrator::ExactQuadratic, 1) => exact::step_loop::<[f64; 1], true>(&model, steps, sink),
-        (Integrator::ExactQuadratic, 2) => exact::step_loop::<[f64; 2], true>(&model, steps, sink),
-        (Integrator::ExactQuadratic, 3) => exact::step_loop::<[f64; 3], true>(&model, steps, sink),
-        (Integrator::ExactQuadratic, _) => exact::step_loop::<Vec<f64>, true>(&model, steps, sink),
-    }?;
-    let scheme_steps = steps as u64;
-    let counters = match settings.integrator {
-        Integrator::Rk4 => Counters {
-            steps: scheme_steps,
-            rk4_steps: scheme_steps,
-            ..Counters::default()
-        },
-        Integrator::Exact | Integrator::ExactQuadratic => Counters {
-            steps: scheme_steps,
-            exact_steps: scheme_steps,
-            ..Counters::default()
-        },
+    out.into_iter().flatten().collect()
+}
+
+/// How [`solve_batch`] groups `jobs` at lane width `lanes`: the number of runs in each
+/// consecutive batch, 1 for a run solved alone (benches and tests report it).
+pub fn lane_batches(jobs: &[Job<'_>], lanes: usize) -> Vec<usize> {
+    let prepared: Vec<Result<Prepared, SolverError>> = jobs
+        .iter()
+        .map(|&(structure, pedestrians, settings)| Prepared::new(structure, pedestrians, settings))
+        .collect();
+    batches(&lane_keys(&prepared, jobs), lanes)
+        .into_iter()
+        .map(|b| b.len())
+        .collect()
+}
+
+/// Each job's [`lanes::LaneKey`]; None for a run that lanes do not take (or that fails).
+fn lane_keys(
+    prepared: &[Result<Prepared, SolverError>],
+    jobs: &[Job<'_>],
+) -> Vec<Option<lanes::LaneKey>> {
+    prepared
+        .iter()
+        .zip(jobs)
+        .map(|(p, job)| {
+            p.as_ref()
+                .ok()
+                .and_then(|p| lanes::LaneKey::of(&p.model, job.2.integrator))
+        })
+        .collect()
+}
+
+/// Consecutive runs of one key, at most `lanes` (one of [`LANE_WIDTHS`], else 1) a batch.
+fn batches(keys: &[Option<lanes::LaneKey>], lanes: usize) -> Vec<Range<usize>> {
+    let width = if LANE_WIDTHS.contains(&lanes) {
+        lanes
+    } else {
+        1
     };
-    Ok(Response {
-        dt_s: model.dt_s,
-        window,
-        points: model
-            .point_names
-            .into_iter()
-            .zip(out.accelerations)
-            .map(|(name, acceleration_mps2)| PointResponse {
-                name,
-                acceleration_mps2,
-            })
-            .collect(),
-        pedestrians: out
-            .body_max
-            .into_iter()
-            .map(|body_acceleration_max_mps2| PedestrianResponse {
-                body_acceleration_max_mps2,
-            })
-            .collect(),
-        series: None,
-        counters,
-    })
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < keys.len() {
+        let mut end = i + 1;
+        while end < keys.len() && end - i < width && keys[i].is_some() && keys[end] == keys[i] {
+            end += 1;
+        }
+        out.push(i..end);
+        i = end;
+    }
+    out
+}
+
+/// A run ready for its step loop: the validated system, its step count and its window.
+struct Prepared {
+    model: LinearSystem,
+    steps: usize,
+    window: Vec<Range<usize>>,
+}
+
+impl Prepared {
+    fn new(
+        structure: &Structure,
+        pedestrians: &[LinearPedestrian],
+        settings: &SolverSettings,
+    ) -> Result<Self, SolverError> {
+        let model = LinearSystem::new(structure, pedestrians, settings)?;
+        let end_s = run_end_s(structure.length_m, pedestrians, settings)?;
+        let steps = (end_s / settings.dt_s - 1e-9).ceil().max(1.0);
+        if steps > MAX_SAMPLES {
+            return Err(SolverError::TooManySteps {
+                steps,
+                dt_s: settings.dt_s,
+                limit: MAX_SAMPLES,
+            });
+        }
+        let steps = steps as usize;
+        let window = window(structure.length_m, pedestrians, settings.dt_s, steps);
+        Ok(Self {
+            model,
+            steps,
+            window,
+        })
+    }
+
+    /// Run the scalar step loop of `integrator`.
+    fn solve(
+        self,
+        integrator: Integrator,
+        sink: Option<&mut dyn SeriesSink>,
+    ) -> Result<ModalResponse, SolverError> {
+        let (model, steps) = (&self.model, self.steps);
+        let out = match (integrator, model.modes.len()) {
+            (Integrator::Rk4, 1) => rk4::step_loop::<[f64; 1]>(model, steps, sink),
+            (Integrator::Rk4, 2) => rk4::step_loop::<[f64; 2]>(model, steps, sink),
+            (Integrator::Rk4, 3) => rk4::step_loop::<[f64; 3]>(model, steps, sink),
+            (Integrator::Rk4, _) => rk4::step_loop::<Vec<f64>>(model, steps, sink),
+            (Integrator::Exact, 1) => exact::step_loop::<[f64; 1], false>(model, steps, sink),
+            (Integrator::Exact, 2) => exact::step_loop::<[f64; 2], false>(model, steps, sink),
+            (Integrator::Exact, 3) => exact::step_loop::<[f64; 3], false>(model, steps, sink),
+            (Integrator::Exact, _) => exact::step_loop::<Vec<f64>, false>(model, steps, sink),
+            (Integrator::ExactQuadratic, 1) => {
+                exact::step_loop::<[f64; 1], true>(model, steps, sink)
+            }
+            (Integrator::ExactQuadratic, 2) => {
+                exact::step_loop::<[f64; 2], true>(model, steps, sink)
+            }
+            (Integrator::ExactQuadratic, 3) => {
+                exact::step_loop::<[f64; 3], true>(model, steps, sink)
+            }
+            (Integrator::ExactQuadratic, _) => {
+                exact::step_loop::<Vec<f64>, true>(model, steps, sink)
+            }
+        }?;
+        Ok(self.respond(out, integrator))
+    }
+
+    /// The response from the step loop's outputs.
+    fn respond(self, out: record::Outputs, integrator: Integrator) -> ModalResponse {
+        let scheme_steps = self.steps as u64;
+        let counters = match integrator {
+            Integrator::Rk4 => Counters {
+                steps: scheme_steps,
+                rk4_steps: scheme_steps,
+                ..Counters::default()
+            },
+            Integrator::Exact | Integrator::ExactQuadratic => Counters {
+                steps: scheme_steps,
+                exact_steps: scheme_steps,
+                ..Counters::default()
+            },
+        };
+        Response {
+            dt_s: self.model.dt_s,
+            window: self.window,
+            points: self
+                .model
+                .point_names
+                .into_iter()
+                .zip(out.accelerations)
+                .map(|(name, acceleration_mps2)| PointResponse {
+                    name,
+                    acceleration_mps2,
+                })
+                .collect(),
+            pedestrians: out
+                .body_max
+                .into_iter()
+                .map(|body_acceleration_max_mps2| PedestrianResponse {
+                    body_acceleration_max_mps2,
+                })
+                .collect(),
+            series: None,
+            counters,
+        }
+    }
 }
 
 fn run_end_s(
