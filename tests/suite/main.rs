@@ -19,6 +19,8 @@ mod correlation;
 mod direction;
 mod expressions;
 mod fast_defaults;
+mod fast_lanes;
+mod fast_manifest;
 mod fuzz;
 mod gait_records;
 mod guideline_core;
