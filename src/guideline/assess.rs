@@ -3,7 +3,7 @@
 
 use super::{
     EquivalentCrowd, Limit, SetraRange, UkNaClass, UkNaCrowd, UkNaGroup, UkNaLoad, Verdict,
-    hivoss_critical, setra_range,
+    hivoss_critical, outside_fig_na9, setra_range,
 };
 use crate::structure::Structure;
 
@@ -138,11 +138,12 @@ pub struct ModeResult {
 }
 
 impl ModeResult {
-    /// A warning when the procedure is applied outside the range it was written for.
-    pub fn range_warning(&self, procedure: Procedure) -> Option<String> {
+    /// The warnings of this mode under `request`: the procedure applied outside the frequency
+    /// range it was written for, and a γ of Fig. NA.9 read beyond the figure's edges.
+    pub fn warnings(&self, request: &Request) -> Vec<String> {
         let f = self.frequency_hz;
         let mode = self.mode + 1;
-        match procedure {
+        let range = match request.procedure {
             Procedure::Hivoss2008 if !self.hivoss_critical => Some(format!(
                 "mode {mode} at {f} Hz is outside the HiVoSS critical ranges (1.25–2.3, 2.5–4.6 Hz)"
             )),
@@ -153,7 +154,16 @@ impl ModeResult {
                 "mode {mode} at {f} Hz is above the 8 Hz the UK NA vertical check covers"
             )),
             _ => None,
-        }
+        };
+        let figure = match (&self.load, request.gamma) {
+            (Some(LoadInputs::Group(g)), None) => outside_fig_na9(g.delta, Some(g.s_eff_m)),
+            (Some(LoadInputs::UkCrowd(c)), None) => outside_fig_na9(c.delta, None),
+            _ => None,
+        };
+        range
+            .into_iter()
+            .chain(figure.map(|w| format!("mode {mode}: {w}; `gamma:` sets γ")))
+            .collect()
     }
 }
 

@@ -17,7 +17,8 @@ pub use assess::{Class, LoadInputs, ModeResult, Procedure, Request, assess, gove
 pub use crowd::{EquivalentCrowd, Harmonic, psi};
 pub use screening::{SetraRange, hivoss_critical, setra_range};
 pub use uk_na::{
-    UkNaClass, UkNaCrowd, UkNaGroup, UkNaLoad, effective_span_m, gamma, k_fv, log_decrement,
+    UkNaClass, UkNaCrowd, UkNaGroup, UkNaLoad, effective_span_m, gamma_crowd, gamma_group, k_fv,
+    log_decrement, outside_fig_na9,
 };
 
 use crate::metrics::structural::ComfortClass;

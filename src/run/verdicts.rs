@@ -158,10 +158,7 @@ pub fn run_row(
         ),
         ("guideline_limit".into(), Value::F64(limit.value_mps2())),
     ];
-    let warnings: Vec<String> = modes
-        .iter()
-        .filter_map(|m| m.range_warning(request.procedure))
-        .collect();
+    let warnings: Vec<String> = modes.iter().flat_map(|m| m.warnings(&request)).collect();
     if !warnings.is_empty() {
         row.push(("warnings".into(), Value::Str(warnings.join("; "))));
     }

@@ -2,9 +2,9 @@
 
 use super::Study;
 use super::located::StudyError;
-use super::param::Pick;
+use super::param::{Kind, Pick};
 use super::spec::{GuidelineSpec, ScenarioSpec, loc_of};
-use crate::guideline::{Procedure, Request, UkNaLoad};
+use crate::guideline::{Class, Procedure, Request, UkNaLoad};
 use crate::metrics::structural::ComfortClass;
 
 /// A guideline scenario takes no pedestrians, a modal structure, and only classes its
@@ -35,21 +35,19 @@ pub fn check(study: &Study, s: &ScenarioSpec, g: &GuidelineSpec) -> Result<(), S
             .help("name a structure with `modes`"));
     }
     let procedures = g.procedure.listed_values();
-    for class in g.class.listed_values() {
-        for procedure in &procedures {
-            if let Err(e) = class.density_per_m2(**procedure, 1.0) {
-                return Err(study
-                    .error(
-                        g.class.loc,
-                        &format!("{key}.guideline.class"),
-                        format!(
-                            "class `{}` does not exist for `{}`: {e}",
-                            super::names::Named::name(*class),
-                            super::names::Named::name(**procedure)
-                        ),
-                    )
-                    .help("HiVoSS: tc1 … tc5; Sétra: i, ii, iii; UK NA: a, b, c, d"));
-            }
+    for (procedure, class) in pairs(g) {
+        if let Err(e) = class.density_per_m2(*procedure, 1.0) {
+            return Err(study
+                .error(
+                    g.class.loc,
+                    &format!("{key}.guideline.class"),
+                    format!(
+                        "class `{}` does not exist for `{}`: {e}",
+                        super::names::Named::name(*class),
+                        super::names::Named::name(*procedure)
+                    ),
+                )
+                .help("HiVoSS: tc1 … tc5; Sétra: i, ii, iii; UK NA: a, b, c, d"));
         }
     }
     if procedures.iter().any(|p| **p == Procedure::UkNa2008) && structure.uk_na.is_none() {
@@ -62,6 +60,23 @@ pub fn check(study: &Study, s: &ScenarioSpec, g: &GuidelineSpec) -> Result<(), S
             .help("e.g. `uk_na: { k1: 1.6, k2: 0.7, k3: 1.0 }` (Tables 7–9)"));
     }
     Ok(())
+}
+
+/// The (procedure, class) pairs the scenario's runs can take: row by row when `cases:` sets
+/// both (no class name belongs to two procedures, so that is how both vary), every pair of
+/// their listed values otherwise.
+fn pairs(g: &GuidelineSpec) -> Vec<(&Procedure, &Class)> {
+    match (&g.procedure.kind, &g.class.kind) {
+        (Kind::Case(p), Kind::Case(c)) => p.iter().zip(c).collect(),
+        _ => {
+            let classes = g.class.listed_values();
+            g.procedure
+                .listed_values()
+                .into_iter()
+                .flat_map(|p| classes.iter().map(move |c| (p, *c)))
+                .collect()
+        }
+    }
 }
 
 /// The request of one run, and the Table 6 class of a HiVoSS/Sétra verdict.

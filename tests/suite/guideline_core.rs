@@ -4,7 +4,8 @@
 use crate::linear_support::aberfeldy;
 use stride::guideline::{
     EquivalentCrowd, Harmonic, SetraRange, UkNaClass, UkNaCrowd, UkNaGroup, UkNaLoad, code_force,
-    effective_span_m, gamma, hivoss_critical, k_fv, setra_range, time_domain_peaks,
+    effective_span_m, gamma_crowd, gamma_group, hivoss_critical, k_fv, setra_range,
+    time_domain_peaks,
 };
 use stride::structure::{Mode, ModeShape, ResponsePoint, Structure};
 
@@ -126,43 +127,123 @@ fn hand_sdof(m: f64, f: f64, xi: f64, phi_r: f64, t_end: f64, load: impl Fn(f64)
     peak
 }
 
-/// UK NA class C on the deck, by hand: k(2.0) = 1 (plateau of Fig. NA.8), δ = 2π · 0.005 =
-/// 0.031416, S_eff = 50 m, γ = 0.23 + (0.001416 / 0.02) · (0.29 − 0.23) = 0.234248 (table
-/// rows δ = 0.03 and 0.05 at 50 m). Walkers: N = 8, F = 280 √(1 + 7γ) = 454.92 N crossing at
-/// 1.7 m/s, peak from an independent RK4 of the modal equation. Crowd: N = 0.8 · 150 = 120,
-/// λ = 0.634, w = 1.8 · 280 / 150 · √(γ N / λ) = 22.373 N/m², a = w b (2L/π) / (2 ξ m) =
-/// 2.8486 m/s².
+/// The DynSys digitisation of Figs. NA.8–NA.9 (docs/study-format.md "Design guidelines"),
+/// typed in here from the source at the points the hand calculations below use: (f Hz, k)
+/// of the walking and jogging curves, and γ of the group curves at (δ, S_eff m).
+const K_WALKING_AT: [(f64, f64); 6] = [
+    (1.0, 0.24),
+    (1.4, 0.72),
+    (1.6, 0.93),
+    (1.8, 1.0),
+    (2.0, 0.997),
+    (3.0, 0.28),
+];
+const K_JOGGING_AT: [(f64, f64); 4] = [(1.4, 0.15), (1.6, 0.3), (2.0, 0.87), (2.4, 1.16)];
+const GAMMA_GROUP_AT: [(f64, f64, f64); 12] = [
+    (0.02, 30.0, 0.240),
+    (0.02, 40.0, 0.180),
+    (0.02, 60.0, 0.150),
+    (0.04, 30.0, 0.280),
+    (0.04, 40.0, 0.225),
+    (0.04, 60.0, 0.200),
+    (0.06, 30.0, 0.315),
+    (0.06, 40.0, 0.267),
+    (0.0, 10.0, 0.680),
+    (0.1, 100.0, 0.322),
+    (0.2, 12.0, 0.645),
+    (0.2, 300.0, 0.513),
+];
+
+/// Item 3: at the digitised points stride's lookups give the source's values, to within
+/// half the last of its three decimals; the crowd line of Fig. NA.9 is 0.23 at δ = 0.2.
+#[test]
+fn uk_na_tables_equal_the_digitisation_at_its_points() {
+    let within = |got: f64, want: f64, what: String| {
+        assert!((got - want).abs() <= 5e-4, "{what}: {got} vs {want}");
+    };
+    for (f, k) in K_WALKING_AT {
+        within(k_fv(UkNaLoad::Walkers, f), k, format!("walking k({f})"));
+        within(k_fv(UkNaLoad::Crowd, f), k, format!("crowd k({f})"));
+    }
+    for (f, k) in K_JOGGING_AT {
+        within(k_fv(UkNaLoad::Joggers, f), k, format!("jogging k({f})"));
+    }
+    for (d, s, g) in GAMMA_GROUP_AT {
+        within(gamma_group(d, s), g, format!("γ({d}, {s} m)"));
+    }
+    within(gamma_crowd(0.2), 0.23, "crowd γ(0.2)".into());
+    within(gamma_crowd(0.1), 0.115, "crowd γ(0.1)".into());
+}
+
+/// Linear interpolation in a table typed into this test (the hand calculation's own).
+fn lerp(x: f64, (x0, y0): (f64, f64), (x1, y1): (f64, f64)) -> f64 {
+    y0 + (x - x0) / (x1 - x0) * (y1 - y0)
+}
+
+/// γ of the group curves by hand: bilinear between the four typed-in points around (δ, S).
+fn gamma_by_hand(delta: f64, s: f64, (d0, d1): (f64, f64), (s0, s1): (f64, f64)) -> f64 {
+    let at = |d: f64, sp: f64| {
+        GAMMA_GROUP_AT
+            .iter()
+            .find(|p| p.0 == d && p.1 == sp)
+            .expect("typed-in point")
+            .2
+    };
+    let lo = lerp(s, (s0, at(d0, s0)), (s1, at(d0, s1)));
+    let hi = lerp(s, (s0, at(d1, s0)), (s1, at(d1, s1)));
+    lerp(delta, (d0, lo), (d1, hi))
+}
+
+/// UK NA class C on the deck, by hand: k(2.0) = 0.997 (walking curve), δ = 2π · 0.005 =
+/// 0.031416, S_eff = (2L/π) / 0.634 = 50.207 m (Fig. NA.7), γ = 0.19183 bilinear between
+/// the group curves 40 and 60 m at δ = 0.02 and 0.04. Walkers: N = 8,
+/// F = 280 · 0.997 √(1 + 7γ) = 427.29 N crossing at 1.7 m/s, peak from an independent RK4 of
+/// the modal equation (0.34433 m/s²). Crowd: γ = 0.23 δ / 0.2 = 0.036128 (the crowd line),
+/// N = 0.8 · 150 = 120, λ = 0.634 S_eff / S = 2/π, w = 1.8 · 280 / 150 · 0.997 √(γ N / λ)
+/// = 8.7420 N/m², a = w b (2L/π) / (2 ξ m) = 1.1131 m/s².
 #[test]
 fn uk_na_walkers_and_crowd_by_hand() {
+    use std::f64::consts::{PI, TAU};
     let s = deck();
-    close(effective_span_m(&s, 0), 50.0, 1e-9, "S_eff");
-    let gamma_hand = 0.23 + (std::f64::consts::TAU * 0.005 - 0.03) / 0.02 * 0.06;
-    close(gamma_hand, 0.234248, 1e-5, "γ by hand");
+    let s_eff_hand = 100.0 / PI / 0.634;
+    // The code integrates |φ| by the midpoint rule at 0.25 m: 1e-5 on this half-sine.
+    close(effective_span_m(&s, 0), s_eff_hand, 1e-4, "S_eff");
+    let delta = TAU * 0.005;
+    let gamma_hand = gamma_by_hand(delta, s_eff_hand, (0.02, 0.04), (40.0, 60.0));
+    close(gamma_hand, 0.19183, 1e-4, "γ by hand");
     let walkers = UkNaGroup::new(&s, 0, UkNaClass::C, UkNaLoad::Walkers, None, None).unwrap();
     println!(
-        "UK NA class C walkers, 50 m deck: k = {}, δ = {:.5}, S_eff = {} m, γ = {:.6}, F = {:.2} N",
+        "UK NA class C walkers, 50 m deck: k = {}, δ = {:.5}, S_eff = {:.3} m, γ = {:.6}, F = {:.2} N",
         walkers.k, walkers.delta, walkers.s_eff_m, walkers.gamma, walkers.amplitude_n
     );
-    assert_eq!((walkers.n, walkers.k), (8, 1.0));
-    close(walkers.gamma, gamma_hand, 1e-12, "γ");
-    let f_hand = 280.0 * (1.0 + 7.0 * gamma_hand).sqrt();
-    close(walkers.amplitude_n, 454.92, 1e-4, "F");
+    assert_eq!((walkers.n, walkers.k), (8, 0.997));
+    close(walkers.gamma, gamma_hand, 1e-4, "γ");
+    let f_hand = 280.0 * 0.997 * (1.0 + 7.0 * gamma_hand).sqrt();
+    close(f_hand, 427.29, 1e-4, "F by hand");
+    close(walkers.amplitude_n, f_hand, 1e-4, "F");
     let stride_peak = walkers.time_domain_peaks(&s, 0, 1e-3).unwrap()[0];
-    let w = std::f64::consts::TAU * 2.0;
+    let w = TAU * 2.0;
     let hand_peak = hand_sdof(75_000.0, 2.0, 0.005, 1.0, 50.0 / 1.7, |t| {
-        f_hand * (std::f64::consts::PI * 1.7 * t / 50.0).sin() * (w * t).sin()
+        f_hand * (PI * 1.7 * t / 50.0).sin() * (w * t).sin()
     });
     println!("  walkers peak: stride {stride_peak:.5} m/s², hand {hand_peak:.5} m/s²");
+    close(hand_peak, 0.34433, 1e-4, "walkers peak by hand");
     close(stride_peak, hand_peak, 1e-3, "walkers peak");
 
     let crowd = UkNaCrowd::new(&s, 0, UkNaClass::C, 3.0, None, None);
-    close(crowd.lambda, 0.634, 1e-12, "λ");
-    let w_hand = 1.8 * 280.0 / 150.0 * (gamma_hand * 120.0 / 0.634).sqrt();
-    close(w_hand, 22.373, 1e-4, "w by hand");
-    close(crowd.load_n_per_m2, w_hand, 1e-12, "w");
-    let a_hand = w_hand * 3.0 * (2.0 * 50.0 / std::f64::consts::PI) / (2.0 * 0.005 * 75_000.0);
+    let gamma_crowd_hand = 0.23 * delta / 0.2;
+    close(crowd.gamma, gamma_crowd_hand, 1e-12, "crowd γ");
+    close(crowd.lambda, 2.0 / PI, 1e-4, "λ");
+    let w_hand = 1.8 * 280.0 / 150.0 * 0.997 * (gamma_crowd_hand * 120.0 / (2.0 / PI)).sqrt();
+    close(w_hand, 8.7420, 1e-4, "w by hand");
+    close(crowd.load_n_per_m2, w_hand, 1e-4, "w");
+    let a_hand = w_hand * 3.0 * (2.0 * 50.0 / PI) / (2.0 * 0.005 * 75_000.0);
+    close(a_hand, 1.1131, 1e-4, "crowd peak by hand");
     println!(
-        "UK NA class C crowd, 50 m deck: w = {:.4} N/m², steady peak {:.4} m/s² (hand {a_hand:.4})",
+        "UK NA class C crowd, 50 m deck: k = {}, γ = {:.6}, λ = {:.5}, w = {:.4} N/m², steady peak {:.4} m/s² (hand {a_hand:.4})",
+        crowd.k,
+        crowd.gamma,
+        crowd.lambda,
         crowd.load_n_per_m2,
         crowd.steady_peaks(&s, 0)[0]
     );
@@ -175,51 +256,69 @@ fn uk_na_walkers_and_crowd_by_hand() {
     assert!(UkNaGroup::new(&s, 0, UkNaClass::A, UkNaLoad::Joggers, None, None).is_none());
 }
 
-/// UK NA on Aberfeldy (Table 18: 1.59 Hz, ξ 0.84 %, 63 m, Eq. 44): k(1.59) = 0.59 / 0.8 =
-/// 0.7375 on the rising flank of Fig. NA.8, δ = 0.05278, S_eff = 63 m (Eq. 44 keeps one sign
-/// over the span), γ bilinear in the table; walkers checked against the independent RK4 with
-/// the shape of Eq. 44.
+/// UK NA on Aberfeldy (Table 18: 1.59 Hz, ξ 0.84 %, 63 m, Eq. 44, deck 2.12 m wide):
+/// k(1.59) = 0.72 + 0.95 · (0.93 − 0.72) = 0.9195 on the walking curve's rising flank,
+/// δ = 0.052779, S_eff = ∫|φ| / (0.634 max |φ|) = 37.37 m (Eq. 44 is one narrow loop between
+/// the towers), γ bilinear between the 30 and 40 m curves at δ = 0.04 and 0.06; class B
+/// walkers (N = 4) checked against the independent RK4 with the shape of Eq. 44; joggers
+/// (N = 1) take the jogging curve, k(1.59) = 0.15 + 0.95 · 0.15 = 0.2925.
 #[test]
 fn uk_na_on_aberfeldy() {
+    use std::f64::consts::{PI, TAU};
     let s = aberfeldy();
+    let phi = |x: f64| 0.11867 - 1845.64 / (4.0 * PI * (x - 31.881).powi(2) + 513.413 * PI);
+    let area: f64 = (0..63_000)
+        .map(|i| phi((i as f64 + 0.5) * 1e-3).abs())
+        .sum::<f64>()
+        * 1e-3;
+    let s_eff_hand = area / (0.634 * phi(31.881).abs());
+    close(s_eff_hand, 37.37, 1e-3, "S_eff by hand");
     let walkers = UkNaGroup::new(&s, 0, UkNaClass::B, UkNaLoad::Walkers, None, None).unwrap();
-    close(walkers.k, 0.7375, 1e-12, "k(1.59)");
-    close(walkers.s_eff_m, 63.0, 1e-9, "S_eff");
-    let delta = std::f64::consts::TAU * 0.0084;
-    let g50 = 0.29 + (0.38 - 0.29) * (delta - 0.05) / 0.05;
-    let g100 = 0.20 + (0.27 - 0.20) * (delta - 0.05) / 0.05;
-    let gamma_hand = g50 + (g100 - g50) * 13.0 / 50.0;
-    close(walkers.gamma, gamma_hand, 1e-12, "γ");
-    close(gamma(delta, 63.0), gamma_hand, 1e-12, "γ table");
-    let f_hand = 280.0 * 0.7375 * (1.0 + 3.0 * gamma_hand).sqrt();
-    close(walkers.amplitude_n, f_hand, 1e-12, "F");
-    let phi = |x: f64| {
-        0.11867
-            - 1845.64
-                / (4.0 * std::f64::consts::PI * (x - 31.881).powi(2)
-                    + 513.413 * std::f64::consts::PI)
-    };
-    let w = std::f64::consts::TAU * 1.59;
+    let k_hand = lerp(1.59, K_WALKING_AT[1], K_WALKING_AT[2]);
+    close(k_hand, 0.9195, 1e-12, "k by hand");
+    close(walkers.k, k_hand, 1e-12, "k(1.59)");
+    close(walkers.s_eff_m, s_eff_hand, 1e-4, "S_eff");
+    let delta = TAU * 0.0084;
+    let gamma_hand = gamma_by_hand(delta, s_eff_hand, (0.04, 0.06), (30.0, 40.0));
+    close(walkers.gamma, gamma_hand, 1e-4, "γ");
+    let f_hand = 280.0 * k_hand * (1.0 + 3.0 * gamma_hand).sqrt();
+    close(walkers.amplitude_n, f_hand, 1e-4, "F");
+    let w = TAU * 1.59;
     let hand_peak = hand_sdof(2547.0, 1.59, 0.0084, phi(31.5), 63.0 / 1.7, |t| {
         f_hand * phi(1.7 * t).abs() * (w * t).sin()
     });
     let stride_peak = walkers.time_domain_peaks(&s, 0, 1e-3).unwrap()[0];
     println!(
-        "UK NA class B walkers, Aberfeldy: k = {}, γ = {:.4}, F = {:.2} N, peak stride {stride_peak:.4}, hand {hand_peak:.4} m/s²",
-        walkers.k, walkers.gamma, walkers.amplitude_n
+        "UK NA class B walkers, Aberfeldy: k = {}, S_eff = {:.3} m, γ = {:.4}, F = {:.2} N, peak stride {stride_peak:.4}, hand {hand_peak:.4} m/s²",
+        walkers.k, walkers.s_eff_m, walkers.gamma, walkers.amplitude_n
     );
     close(stride_peak, hand_peak, 2e-3, "walkers peak on Aberfeldy");
-    let crowd = UkNaCrowd::new(&s, 0, UkNaClass::B, 2.2, None, None);
+    let joggers = UkNaGroup::new(&s, 0, UkNaClass::B, UkNaLoad::Joggers, None, None).unwrap();
+    let k_jog = lerp(1.59, K_JOGGING_AT[0], K_JOGGING_AT[1]);
+    close(joggers.k, k_jog, 1e-12, "jogging k(1.59)");
+    close(joggers.amplitude_n, 910.0 * k_jog, 1e-12, "one jogger");
+    let crowd = UkNaCrowd::new(&s, 0, UkNaClass::B, 2.12, None, None);
+    let lambda_hand = 0.634 * s_eff_hand / 63.0;
+    close(crowd.lambda, lambda_hand, 1e-4, "λ");
+    let n = 0.4 * 63.0 * 2.12;
+    let gamma_crowd_hand = 0.23 * delta / 0.2;
+    let w_hand = 1.8 * 280.0 / (63.0 * 2.12) * k_hand * (gamma_crowd_hand * n / lambda_hand).sqrt();
+    close(crowd.load_n_per_m2, w_hand, 1e-4, "w");
+    let a_hand = w_hand * 2.12 * area * phi(31.5).abs() / (2.0 * 0.0084 * 2547.0);
     println!(
-        "UK NA class B crowd, Aberfeldy (b = 2.2 m, assumed): k = {}, γ = {:.4}, λ = {:.4}, w = {:.4} N/m², steady {:.4} m/s²",
+        "UK NA class B crowd, Aberfeldy (b = 2.12 m): k = {}, γ = {:.4}, λ = {:.4}, w = {:.4} N/m², steady {:.4} m/s² (hand {a_hand:.4})",
         crowd.k,
         crowd.gamma,
         crowd.lambda,
         crowd.load_n_per_m2,
         crowd.steady_peaks(&s, 0)[0]
     );
-    close(crowd.lambda, 0.634, 1e-9, "λ");
-    assert_eq!(k_fv(1.59), 0.7375);
+    close(
+        crowd.steady_peaks(&s, 0)[0],
+        a_hand,
+        1e-3,
+        "crowd steady peak",
+    );
 }
 
 /// Item 6: a code force is zero-mean (standing still at mid-span it gives exactly the

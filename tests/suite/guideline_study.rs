@@ -33,9 +33,9 @@ fn f64_of(v: &Option<Value>) -> f64 {
 }
 
 /// The class and load grid axes give one run each; a_max is the closed form of
-/// guideline_core (Sétra I 5.385, II 1.988 m/s²; UK NA class C crowd 2.8486 m/s²), judged
+/// guideline_core (Sétra I 5.385, II 1.988 m/s²; UK NA class C crowd 1.1131 m/s²), judged
 /// against CL2 (1.0 m/s²) and Eq. 2 (1.0 m/s²), with the margin 1 − a/limit; the class C
-/// walkers (0.367 m/s²) pass.
+/// walkers (0.344 m/s²) pass; the UK NA runs carry the k they used (0.997 at 2.0 Hz).
 #[test]
 fn guideline_grid_runs_and_verdict_columns() {
     let dir = tmp("guideline");
@@ -57,7 +57,7 @@ fn guideline_grid_runs_and_verdict_columns() {
         .iter()
         .map(f64_of)
         .collect();
-    let want = [5.385, 1.988, 2.8486];
+    let want = [5.385, 1.988, 1.1131];
     for (got, want) in a.iter().zip(want) {
         assert!(((got - want) / want).abs() < 0.005, "a_max {got} vs {want}");
     }
@@ -70,7 +70,7 @@ fn guideline_grid_runs_and_verdict_columns() {
     let margin = f64_of(&runs.column("guideline_margin_mid").unwrap()[1]);
     assert!((margin - (1.0 - a[1])).abs() < 1e-12);
     let k = &runs.column("guideline_k_mode1").unwrap()[2];
-    assert_eq!(k, &Some(Value::F64(1.0)));
+    assert_eq!(k, &Some(Value::F64(0.997)));
     let range = &runs.column("setra_range_mode1").unwrap()[0];
     assert_eq!(range, &Some(Value::U32(1)));
     let build_up = f64_of(&runs.column("guideline_build_up_mid").unwrap()[1]);
@@ -141,4 +141,87 @@ fn verdicts_parquet() {
     assert_eq!(v.column("limit").unwrap()[2], Some(Value::F64(1.0)));
     let manifest = std::fs::read_to_string(out.join("mc").join("manifest.json")).unwrap();
     assert!(manifest.contains("verdicts.parquet"));
+}
+
+/// Item 5: the procedure, the class and the width as axes. No class name belongs to two
+/// procedures, so procedure and class vary together as `cases:` rows (paired row by row, not
+/// crossed), and the width is a grid over them: 3 rows × 2 widths = 6 runs, each the closed
+/// form of its own procedure, class and width (Sétra II, HiVoSS TC3, UK NA class C crowd).
+#[test]
+fn procedure_class_and_width_are_axes() {
+    let study = r#"study: axes
+seed: 1
+solver: { dt: 0.001 }
+structures:
+  deck:
+    length: 50.0
+    modes:
+      - { mass: 75000, frequency: 2.0, damping: 0.005, shape: { sine: { length: 50 } } }
+    points: { mid: 25.0 }
+    uk_na: { k1: 1.0, k2: 1.0, k3: 1.0 }
+cohorts: {}
+scenarios:
+  - name: code
+    structure: deck
+    guideline: { procedure: setra-2006, class: ii, width: { grid: [2.0, 3.0] } }
+cases:
+  columns: [scenarios.code.guideline.procedure, scenarios.code.guideline.class]
+  rows:
+    - { label: setra, values: [setra-2006, ii] }
+    - { label: hivoss, values: [hivoss-2008, tc3] }
+    - { label: uk, values: [uk-na-2008, c] }
+"#;
+    let dir = tmp("guideline-axes");
+    let path = write_study(&dir, study);
+    let out = dir.join("out");
+    let o = stride(
+        &["run", path.to_str().unwrap(), "-o", out.to_str().unwrap()],
+        64,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let runs = read_dataset(&out.join("axes").join("runs")).unwrap();
+    assert_eq!(runs.len(), 6);
+    let text = |col: &str, r: usize| match &runs.column(col).unwrap()[r] {
+        Some(Value::Str(s)) => s.clone(),
+        v => panic!("{col}: {v:?}"),
+    };
+    // (procedure, class, width) → a_max by hand: Sétra II n′ = 10.8 √(0.005 · 0.8 S) / S,
+    // HiVoSS TC3 the same at 0.5 P/m², a = 280 n′ b (2L/π) / (2 ξ m); UK NA class C crowd
+    // a = 1.8 (280 / A) 0.997 √(γ N / λ) b (2L/π) / (2 ξ m), γ = 0.23 · 2π · 0.005 / 0.2,
+    // λ = 2/π, N = 0.8 A.
+    let two_l_pi = 100.0 / std::f64::consts::PI;
+    let eq7 = |d: f64, b: f64| {
+        let area = 50.0 * b;
+        280.0 * 10.8 * (0.005 * d * area).sqrt() / area * b * two_l_pi / 750.0
+    };
+    let uk = |b: f64| {
+        let area = 50.0 * b;
+        let gamma = 0.23 * std::f64::consts::TAU * 0.005 / 0.2;
+        1.8 * 280.0 / area
+            * 0.997
+            * (gamma * 0.8 * area / (2.0 / std::f64::consts::PI)).sqrt()
+            * b
+            * two_l_pi
+            / 750.0
+    };
+    let mut seen = Vec::new();
+    for r in 0..runs.len() {
+        let (p, c) = (text("guideline_procedure", r), text("guideline_class", r));
+        let b = f64_of(&runs.column("scenarios.code.guideline.width").unwrap()[r]);
+        let want = match (p.as_str(), c.as_str()) {
+            ("setra-2006", "ii") => eq7(0.8, b),
+            ("hivoss-2008", "tc3") => eq7(0.5, b),
+            ("uk-na-2008", "c") => uk(b),
+            other => panic!("a run of {other:?}: procedure and class crossed"),
+        };
+        let got = f64_of(&runs.column("a_max_mid").unwrap()[r]);
+        assert!(
+            ((got - want) / want).abs() < 1e-3,
+            "{p} {c} b = {b}: {got} vs {want}"
+        );
+        seen.push((p, c, b.to_bits()));
+    }
+    seen.sort();
+    seen.dedup();
+    assert_eq!(seen.len(), 6, "every row × width once: {seen:?}");
 }
