@@ -6,9 +6,9 @@ description: >
   equivalent crowds (Eq. 7) for every class, and the UK NA crowd, walkers and joggers (Eq. 8)
   for bridge classes A–D against the Eq. 2 limit of 1.12 m/s² (rural, sole access, 4–8 m);
   beside them one MF pedestrian, one SMD pedestrian (Silva & Pimentel 2011) and a seeded
-  Sétra class III crowd stream of MF walkers. DECK WIDTH ASSUMPTION: 2.2 m (not in the
-  thesis' tables). The UK NA k(f_v) and γ come from the digitised Figs. NA.8–NA.9 of
-  src/guideline/uk_na.rs (approximate: docs/study-format.md "Design guidelines").
+  Sétra class III crowd stream of MF walkers. Deck width 2.12 m (thesis Section 3.2.1, after
+  Harvey 1993: "the 2.12m wide deck"). The UK NA k(f_v) and γ are the DynSys digitisation of
+  Figs. NA.8–NA.9 (docs/study-format.md "Design guidelines": source, points, accuracy).
 seed: 20261217
 solver: { dt: 0.001, integrator: rk4 }
 
@@ -39,15 +39,15 @@ cohorts:
 scenarios:
   - name: setra
     structure: aberfeldy
-    guideline: { procedure: setra-2006, class: { grid: [i, ii, iii] }, width: 2.2 }
+    guideline: { procedure: setra-2006, class: { grid: [i, ii, iii] }, width: 2.12 }
   - name: hivoss
     structure: aberfeldy
-    guideline: { procedure: hivoss-2008, class: { grid: [tc1, tc2, tc3, tc4, tc5] }, width: 2.2 }
+    guideline: { procedure: hivoss-2008, class: { grid: [tc1, tc2, tc3, tc4, tc5] }, width: 2.12 }
   - name: uk-na
     structure: aberfeldy
-    guideline: { procedure: uk-na-2008, class: { grid: [a, b, c, d] }, load: { grid: [crowd, walkers, joggers] }, width: 2.2 }
+    guideline: { procedure: uk-na-2008, class: { grid: [a, b, c, d] }, load: { grid: [crowd, walkers, joggers] }, width: 2.12 }
   - { name: mf, structure: aberfeldy, pedestrians: [{ cohort: mf }] }
   - { name: smd, structure: aberfeldy, pedestrians: [{ cohort: smd }] }
   - name: setra-iii-crowd
     structure: aberfeldy
-    pedestrians: [{ cohort: crowd, stream: { class: setra-iii, width: 2.2, duration: 60 } }]
+    pedestrians: [{ cohort: crowd, stream: { class: setra-iii, width: 2.12, duration: 60 } }]
