@@ -9,7 +9,8 @@ description: >
   with the Young (2001) DLF law of Table 10 at its own pacing rate. 1 000 samples per class
   and model; summary.parquet gives the distribution of the peak accelerations and the
   probability of exceeding the Table 6 comfort limits (p_exceed_0_5, p_exceed_1_0,
-  p_exceed_2_5) and the UK NA limit of Eq. 2 (p_exceed_uk_na).
+  p_exceed_2_5) and the UK NA limit of Eq. 2 (p_exceed_uk_na). `expect:` asserts the MF
+  crowds' 95th percentile against the Sétra equivalent crowd (Eq. 7) of the same deck.
 seed: 20261213
 # Pinned: for these crowds of up to a few hundred walkers the default rule's step (1.25 ms,
 # bounded by reading the peak from samples) costs more than RK4 at 2 ms, because the walkers'
@@ -47,3 +48,23 @@ scenarios:
     pedestrians: [{ cohort: smd, stream: { class: { grid: [setra-ii, setra-iii] }, width: 2.5, duration: 60 } }]
 
 monte_carlo: { samples: 1000 }
+
+# The 95th percentile of the MF crowds' peak at mid-span against the Sétra 2006 equivalent
+# crowd (Eq. 7) on the same deck and class, whose n′ was derived as the 95 % fractile of
+# random crowds: steady resonant peak of mode 1 (1.9 Hz, Ψ = 1) with S = 50 × 2.5 = 125 m²,
+# n = d S, n′ = 10.8 √(ξ n) / S, p = 280 n′, F = p b 2L/π, a = F / (2 ξ m), m = 30 000 kg,
+# ξ = 0.5 %:
+#   class II (d = 0.8): n = 100,  n′ = 0.061094 P/m², p = 17.106 N/m², F = 1361.3 N, a = 4.5376
+#   class III (d = 0.5): n = 62.5, n′ = 0.048299 P/m², p = 13.524 N/m², F = 1076.2 N, a = 3.5873
+# (stride's own `guideline::EquivalentCrowd` on this structure gives the same to 5e-4:
+# tests/suite/guideline_expect.rs). Full run, 1 000 samples a class, p95 / code:
+#   MF  class II 3.947 / 4.538 = 0.870, class III 3.242 / 3.587 = 0.904
+#   SMD class II 1.743 / 4.538 = 0.384, class III 1.694 / 3.587 = 0.472 (not asserted: the
+#   code's load is a force, and the SMD bodies' damping takes half of it away)
+# so the code value bounds the MF crowds' 95 % fractile from above by 10–13 %. rel_tol 0.2
+# holds that with about 7 points (several bootstrap standard errors of a p95 of 1 000 samples)
+# to spare and fails if the MF crowd rises above the code value by 20 % or falls below 0.8
+# of it. The ratio depends on the sample count: on 40 samples it came out 0.773 and 0.936.
+expect:
+  - { scenario: mf, at: { scenarios.mf.pedestrians.0.stream.class: setra-ii }, metric: a_max_midspan, statistic: p95, value: 4.5376, rel_tol: 0.2, source: "Sétra 2006 equivalent crowd, class II (Eq. 7)" }
+  - { scenario: mf, at: { scenarios.mf.pedestrians.0.stream.class: setra-iii }, metric: a_max_midspan, statistic: p95, value: 3.5873, rel_tol: 0.2, source: "Sétra 2006 equivalent crowd, class III (Eq. 7)" }

@@ -348,3 +348,36 @@ fn code_force_is_zero_mean_and_in_the_mode_sign() {
     close(neg, pos, 1e-9, "negative lobe in the mode sign");
     close(pos, hand, 1e-3, "positive lobe");
 }
+
+/// A γ read beyond Fig. NA.9 warns: on an 8 m span (S_eff 8.03 m, below the 10 m curve) the
+/// walkers' γ is held at the 10 m curve, an under-estimate, and the run says so; a `gamma:`
+/// of the user's own silences it.
+#[test]
+fn a_gamma_beyond_fig_na9_warns() {
+    use stride::guideline::{Class, Procedure, Request, assess};
+    let mut s = deck();
+    s.length_m = 8.0;
+    s.modes[0].shape = ModeShape::Sine {
+        length_m: 8.0,
+        half_waves: 1,
+    };
+    s.points[0].x_m = 4.0;
+    let request = |gamma| Request {
+        procedure: Procedure::UkNa2008,
+        class: Class::C,
+        width_m: 2.0,
+        load: UkNaLoad::Walkers,
+        k: None,
+        gamma,
+        dt_s: 1e-3,
+    };
+    let modes = assess(&s, &request(None)).unwrap();
+    let warnings = modes[0].warnings(&request(None));
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("outside Fig. NA.9") && w.contains("under-estimate")),
+        "{warnings:?}"
+    );
+    assert!(modes[0].warnings(&request(Some(0.7))).is_empty());
+}

@@ -91,3 +91,60 @@ fn an_unknown_statistic_is_refused() {
     assert!(e.contains("unknown statistic `median`"), "{e}");
     assert!(e.contains("expect.1.statistic"), "{e}");
 }
+
+/// Item 7: the shipped crowd Monte Carlo asserts its p95 against the Sétra equivalent crowd
+/// (Eq. 7) of its own deck and class; each such `value:` is what stride's guideline code gives
+/// on the study's structure (steady resonant peak of mode 1 at the expectation's point, deck
+/// width 2.5 m of the streams), to the four figures written.
+#[test]
+fn the_crowd_study_p95_values_are_the_setra_equivalent_crowd() {
+    use stride::guideline::{Class, EquivalentCrowd, Procedure};
+    use stride::structure::Surface;
+    use stride::study::spec::CellSpec;
+    use stride::study::statistic::Statistic;
+    let study = Study::load(Path::new("studies/crowd-stream-montecarlo.yaml")).unwrap();
+    let Surface::Modal(s) = stride::study::build::surface(&study, "footbridge", &[])
+        .unwrap()
+        .0
+    else {
+        panic!("the footbridge is modal")
+    };
+    let p95: Vec<_> = study
+        .spec
+        .expect
+        .iter()
+        .filter(|e| e.statistic == Some(Statistic::Quantile(0.95)))
+        .collect();
+    assert!(p95.len() >= 2, "p95 expectations for classes II and III");
+    for e in p95 {
+        let class =
+            e.at.iter()
+                .find_map(|(k, v)| match v {
+                    CellSpec::Str(c) if k.ends_with("stream.class") => Some(c.as_str()),
+                    _ => None,
+                })
+                .expect("an expectation at a stream class");
+        let class = match class {
+            "setra-ii" => Class::Ii,
+            "setra-iii" => Class::Iii,
+            other => panic!("class {other}"),
+        };
+        let d = class
+            .density_per_m2(Procedure::Setra2006, s.length_m * 2.5)
+            .unwrap();
+        let crowd = EquivalentCrowd::for_mode(&s, 0, d, 2.5);
+        let point = e
+            .metric
+            .value
+            .strip_prefix("a_max_")
+            .expect("a_max_<point>");
+        let p = s.points.iter().position(|q| q.name == point).unwrap();
+        let code = crowd.steady_peaks(&s, 0)[p];
+        assert!(
+            (code - e.value).abs() <= 5e-4,
+            "{}: Sétra {class:?} gives {code}, the study says {}",
+            e.metric.value,
+            e.value
+        );
+    }
+}
