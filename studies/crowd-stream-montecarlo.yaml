@@ -61,10 +61,13 @@ monte_carlo: { samples: 1000 }
 #   MF  class II 3.947 / 4.538 = 0.870, class III 3.242 / 3.587 = 0.904
 #   SMD class II 1.743 / 4.538 = 0.384, class III 1.694 / 3.587 = 0.472 (not asserted: the
 #   code's load is a force, and the SMD bodies' damping takes half of it away)
-# so the code value bounds the MF crowds' 95 % fractile from above by 10–13 %. rel_tol 0.2
-# holds that with about 7 points (several bootstrap standard errors of a p95 of 1 000 samples)
-# to spare and fails if the MF crowd rises above the code value by 20 % or falls below 0.8
-# of it. The ratio depends on the sample count: on 40 samples it came out 0.773 and 0.936.
+# so the code value bounds the MF crowds' 95 % fractile from above by 10–13 %. The bootstrap
+# standard error of each p95 is 1.4 % (II) and 2.0 % (III); rel_tol 0.2 holds the measured
+# gap with about 5 of them to spare and fails if the MF crowd rises above the code value by
+# 20 % or falls below 0.8 of it. The ratio depends on the sample count only through the p95's
+# scatter: on disjoint 40-sample subsets of this run it spreads over 0.76–1.06 (II) and
+# 0.78–0.98 (III), on 100-sample subsets 0.78–0.94 and 0.84–0.93, on 500 within ±0.02 of
+# the full run; keep the 1 000 samples for this check.
 expect:
   - { scenario: mf, at: { scenarios.mf.pedestrians.0.stream.class: setra-ii }, metric: a_max_midspan, statistic: p95, value: 4.5376, rel_tol: 0.2, source: "Sétra 2006 equivalent crowd, class II (Eq. 7)" }
   - { scenario: mf, at: { scenarios.mf.pedestrians.0.stream.class: setra-iii }, metric: a_max_midspan, statistic: p95, value: 3.5873, rel_tol: 0.2, source: "Sétra 2006 equivalent crowd, class III (Eq. 7)" }
