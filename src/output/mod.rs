@@ -209,6 +209,28 @@ pub struct Manifest {
     /// The dataset's files (every part and the summary), relative to the study's output
     /// folder, with their size and SHA-256.
     pub files: Vec<ManifestFile>,
+    /// A calibration's candidates counted apart (a rejected candidate is not a failure).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<CalibrationCounts>,
+}
+
+/// A calibration's candidates over all its rows, as the manifest and `stride run` give them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct CalibrationCounts {
+    /// Case rows (scenario × case).
+    pub rows: u64,
+    /// Rows matched.
+    pub matched: u64,
+    /// Candidate runs, Monte Carlo and optimiser.
+    pub candidates: u64,
+    /// Candidates that passed the validity rule.
+    pub valid: u64,
+    /// Candidates rejected: not a valid gait, or refused by their pedestrian model.
+    pub rejected: u64,
+    /// Candidates that failed for another reason (a run error: exit 1).
+    pub run_errors: u64,
+    /// Of the candidates, those the optimiser made.
+    pub optimiser_runs: u64,
 }
 
 /// A file of the dataset as the manifest lists it.

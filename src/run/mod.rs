@@ -315,6 +315,8 @@ fn solve_into(
             "summary.parquet",
             verdicts::FILE,
             calibrate::FILE,
+            calibrate::OPTIMISER_RUNS,
+            calibrate::OPTIMISER_PEDESTRIANS,
         ] {
             match std::fs::remove_file(dir.join(f)) {
                 Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(e)),
@@ -643,8 +645,9 @@ pub fn finalize(
             },
         );
     }
-    if let Some(file) = calibrate::write(study, dir, &prov).map_err(io)? {
-        files.insert(1, file);
+    let calibration = calibrate::write(study, dir, &prov).map_err(io)?;
+    if let Some((written, _)) = &calibration {
+        files.splice(1..1, written.iter().cloned());
     }
     lap.lap(&mut stages.summary_s);
     let manifest = output::Manifest {
@@ -664,6 +667,7 @@ pub fn finalize(
             .map(|(n, s)| (n.to_string(), *s))
             .collect(),
         files,
+        calibration: calibration.map(|(_, counts)| counts),
     };
     output::write_manifest(dir, &manifest).map_err(io)?;
     Ok((stages, failed))
@@ -886,7 +890,11 @@ pub fn cli_run(
     if report.finalized {
         on_complete(&report.dir)?;
     }
-    Ok(u8::from(report.failed > 0))
+    let failed = match calibrate::run_errors(&study, &report, opts).map_err(|e| e.to_string())? {
+        Some(errors) => errors,
+        None => report.failed,
+    };
+    Ok(u8::from(failed > 0))
 }
 
 /// `stride merge DIR`: after sharded runs, verify every chunk and write summary and manifest.
@@ -943,6 +951,11 @@ pub fn cli_check(paths: &[PathBuf], opts: &RunOptions) -> Result<u8, String> {
         let mut rows = check::compare(&study, &runs, &peds);
         calibrate::fill_checks(&study, &report.dir, &mut rows).map_err(|e| e.to_string())?;
         out!("{}", check::render(&study, &rows));
+        if let Some(text) = calibrate::render(&study, &report.dir).map_err(|e| e.to_string())? {
+            out!("{text}");
+        }
+        let errors = calibrate::run_errors(&study, &report, opts).map_err(|e| e.to_string())?;
+        missed += errors.map_or(0, |e| usize::from(e > 0));
         print_verdicts(&report.dir)?;
         if opts.verbose {
             eprint!("{}", report.render_work());

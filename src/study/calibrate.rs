@@ -3,14 +3,16 @@
 //! Fig. 38). Every candidate is a run of the study, planned and seeded as any run; this
 //! module holds the spec and its load-time checks, `run::calibrate` the selection.
 
-use super::Study;
 use super::located::StudyError;
-use super::param::Cell;
+use super::param::{Cell, Dist, Pick};
 use super::spec::{ModelSpec, StudySpec, loc_of};
 use super::visit::Variation;
+use super::{RunPlan, Study};
 use schemars::JsonSchema;
 use serde::Deserialize;
 use serde_saphyr::Spanned;
+use sha2::{Digest, Sha256};
+use statrs::distribution::ContinuousCDF;
 
 /// `calibrate: { samples, method, valid, targets }`.
 #[derive(Debug, Deserialize, JsonSchema)]
@@ -19,9 +21,17 @@ pub struct CalibrateSpec {
     /// Candidates per case row and grid point: the Monte Carlo samples of the study.
     #[schemars(with = "u32")]
     pub samples: Spanned<u32>,
-    /// `monte_carlo` (default): the best valid candidate of the draws.
+    /// `monte_carlo` (default): the best valid candidate of the draws; `nelder_mead`: those
+    /// draws are a first stage whose best candidates start a local optimiser.
     #[serde(default)]
     pub method: Method,
+    /// The optimiser's settings (`method: nelder_mead`; defaults without it).
+    #[serde(default)]
+    pub nelder_mead: NelderMeadSpec,
+    /// Which optimiser evaluations the optimiser tables keep: `all` (default) or `best`
+    /// (each row's chosen one); `runs/` keeps every Monte Carlo candidate.
+    #[serde(default)]
+    pub keep: Keep,
     /// Which candidates count: `gait_valid` (default: Fig. 38's rule) or `ok` (any run
     /// that did not fail).
     #[serde(default)]
@@ -38,6 +48,46 @@ pub enum Method {
     /// The thesis' procedure: the best valid draw by the weighted normalised distance.
     #[default]
     MonteCarlo,
+    /// Nelder–Mead from the best Monte Carlo candidates, over the free random inputs within
+    /// their ranges, until a row matches or its evaluations run out.
+    NelderMead,
+}
+
+/// `nelder_mead: { starts, evaluations, step, simplex_tolerance }`.
+#[derive(Clone, Copy, Debug, Deserialize, JsonSchema, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct NelderMeadSpec {
+    /// Best valid Monte Carlo candidates the optimiser starts from, in turn (default 3).
+    pub starts: u32,
+    /// Optimiser runs per case row at most, over all its starts (default 200).
+    pub evaluations: u32,
+    /// Initial simplex edge, as a fraction of each input's range (default 0.05).
+    pub step: f64,
+    /// A start stops when its simplex is smaller than this fraction of every range
+    /// (default 1e-4).
+    pub simplex_tolerance: f64,
+}
+
+impl Default for NelderMeadSpec {
+    fn default() -> Self {
+        NelderMeadSpec {
+            starts: 3,
+            evaluations: 200,
+            step: 0.05,
+            simplex_tolerance: 1e-4,
+        }
+    }
+}
+
+/// What the candidate tables keep.
+#[derive(Clone, Copy, Debug, Default, Deserialize, JsonSchema, PartialEq)]
+#[serde(rename_all = "snake_case")]
+pub enum Keep {
+    /// Every candidate (the cloud to plot).
+    #[default]
+    All,
+    /// Only each row's chosen candidate.
+    Best,
 }
 
 /// Which candidate runs may be chosen.
@@ -196,7 +246,35 @@ pub(super) fn check(study: &Study) -> Result<(), StudyError> {
         ));
     }
     targets(study, c, cases.labels.len())?;
-    for (s, plan) in study.spec.scenarios.iter().zip(&study.plans) {
+    let nm = &c.nelder_mead;
+    let sane = nm.starts >= 1
+        && nm.evaluations >= 1
+        && nm.step > 0.0
+        && nm.step <= 1.0
+        && nm.simplex_tolerance > 0.0
+        && nm.simplex_tolerance.is_finite();
+    if !sane {
+        return Err(study
+            .error(
+                loc_of(&c.samples),
+                "calibrate.nelder_mead",
+                "`starts` and `evaluations` must be at least 1, `step` in (0, 1] and `simplex_tolerance` positive",
+            )
+            .help("e.g. `nelder_mead: { starts: 3, evaluations: 200, step: 0.05, simplex_tolerance: 1e-4 }`"));
+    }
+    for (i, (s, plan)) in study.spec.scenarios.iter().zip(&study.plans).enumerate() {
+        if c.method == Method::NelderMead && study.optimised_inputs(i).is_empty() {
+            return Err(study
+                .error(
+                    loc_of(&c.samples),
+                    "calibrate.method",
+                    format!(
+                        "scenario `{}` has no random numeric input for `nelder_mead` to move (grid and choice inputs stay at their Monte Carlo values)",
+                        s.name.value
+                    ),
+                )
+                .help("give an input to fit a range, e.g. `damping_ratio: { uniform: [0.03, 0.13] }`, or use `method: monte_carlo`"));
+        }
         if free_inputs(plan).is_empty() {
             return Err(study
                 .error(
@@ -365,6 +443,98 @@ impl Study {
         let c = self.spec.calibrate.as_ref()?;
         let rows = self.cases.as_ref().map_or(1, |c| c.labels.len());
         targets(self, c, rows).ok()
+    }
+}
+
+impl Study {
+    /// The inputs the optimiser moves in scenario `scenario`: its random numeric inputs.
+    pub fn optimised_inputs(&self, scenario: usize) -> Vec<usize> {
+        self.plans[scenario]
+            .random
+            .iter()
+            .copied()
+            .filter(|&s| matches!(self.slots[s].variation, Variation::Random(_)))
+            .collect()
+    }
+
+    /// The range of random input `slot` in `run` as the optimiser sees it: its distribution
+    /// and, for a range of case expressions, its bounds on the run's row.
+    fn unit_range(&self, run: &RunPlan, slot: usize) -> Option<(&Dist, (f64, f64))> {
+        let Variation::Random(d) = &self.slots[slot].variation else {
+            return None;
+        };
+        let bounds = self
+            .ranges
+            .iter()
+            .find(|r| r.slot == slot)
+            .map_or((0.0, 1.0), |r| r.bounds(|i| self.num(i, run.picks[i])));
+        Some((d, bounds))
+    }
+
+    /// Where candidate `run` sits in the unit cube of `inputs`: each input's quantile in its
+    /// distribution (its fraction of a uniform range).
+    pub fn unit_point(&self, run: &RunPlan, inputs: &[usize]) -> Vec<f64> {
+        let phi = statrs::distribution::Normal::standard();
+        inputs
+            .iter()
+            .map(|&slot| {
+                let x = self.num(slot, run.picks[slot]);
+                let Some((d, (lo, hi))) = self.unit_range(run, slot) else {
+                    return 0.5;
+                };
+                let u = match *d {
+                    Dist::Uniform { low, high } => (x - low) / (high - low),
+                    Dist::UniformOf { .. } => (x - lo) / (hi - lo),
+                    Dist::Normal { mean, sd } => phi.cdf((x - mean) / sd),
+                    Dist::LogNormal { mean, sd } => {
+                        let s2 = (1.0 + (sd / mean).powi(2)).ln();
+                        phi.cdf((x.ln() - mean.ln() + s2 / 2.0) / s2.sqrt())
+                    }
+                    Dist::TruncatedNormal { mean, sd, min, max } => {
+                        let (a, b) = (phi.cdf((min - mean) / sd), phi.cdf((max - mean) / sd));
+                        (phi.cdf((x - mean) / sd) - a) / (b - a)
+                    }
+                };
+                if u.is_finite() {
+                    u.clamp(0.0, 1.0)
+                } else {
+                    0.5
+                }
+            })
+            .collect()
+    }
+
+    /// Evaluation `k` of the optimiser from candidate `base`: the same scenario, case and grid
+    /// point with `inputs` at unit point `u` (clamped into the cube; a normal's tails at
+    /// quantiles 1e-9 and 1 − 1e-9), expressions evaluated again. Its id hashes the base id
+    /// and `k`, so it is seeded as every run is; its sample is `calibrate.samples + k`.
+    pub fn refined_plan(&self, base: &RunPlan, k: u32, inputs: &[usize], u: &[f64]) -> RunPlan {
+        let phi = statrs::distribution::Normal::standard();
+        let mut picks = base.picks.clone();
+        for (&slot, &ui) in inputs.iter().zip(u) {
+            let ui = ui.clamp(0.0, 1.0);
+            if let Some((d, (lo, hi))) = self.unit_range(base, slot) {
+                let x = match *d {
+                    Dist::Uniform { low, high } => low + (high - low) * ui,
+                    Dist::UniformOf { .. } => lo + (hi - lo) * ui,
+                    _ => d.from_standard_normal(phi.inverse_cdf(ui.clamp(1e-9, 1.0 - 1e-9))),
+                };
+                picks[slot] = Pick::Num(x);
+            }
+        }
+        self.eval_exprs(&self.plans[base.scenario], &mut picks);
+        let mut key = Sha256::new();
+        key.update(base.id.to_le_bytes());
+        key.update(b"nelder_mead");
+        key.update(k.to_le_bytes());
+        RunPlan {
+            index: base.index,
+            id: u64::from_le_bytes(key.finalize()[..8].try_into().expect("8 bytes")),
+            scenario: base.scenario,
+            case: base.case,
+            sample: self.spec.monte_carlo.samples.value + k,
+            picks,
+        }
     }
 }
 

@@ -322,3 +322,163 @@ fn run_reports_matched_rows_and_the_nearest_candidate_of_a_miss() {
         "{miss}"
     );
 }
+
+/// Candidates the model rejects (here starts that are no double support, and gaits that are
+/// not valid) are the method at work: `stride run` exits 0, and the manifest and the
+/// terminal count them apart from run errors.
+#[test]
+fn rejected_candidates_are_counted_apart_and_exit_zero() {
+    let dir = scratch("exit");
+    let path = dir.join("calib.yaml");
+    std::fs::write(&path, SMALL.replace("samples: 6", "samples: 40")).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_stride"))
+        .args(["run", "--threads", "2", "-o"])
+        .arg(dir.join("out"))
+        .arg(&path)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let manifest: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("out/calib/manifest.json")).unwrap(),
+    )
+    .unwrap();
+    let failed = manifest["failed"].as_u64().unwrap();
+    assert!(failed > 0, "the setup has candidates that fail: {manifest}");
+    let c = &manifest["calibration"];
+    assert_eq!(c["candidates"].as_u64(), Some(120), "{c}");
+    assert_eq!(c["run_errors"].as_u64(), Some(0), "{c}");
+    let (valid, rejected) = (
+        c["valid"].as_u64().unwrap(),
+        c["rejected"].as_u64().unwrap(),
+    );
+    assert_eq!(valid + rejected, 120, "{c}");
+    assert!(rejected >= failed, "{c}");
+    let line = format!("120 candidates: {valid} valid, {rejected} rejected, 0 run errors");
+    assert!(stdout.contains(&line), "`{line}` in {stdout}");
+    assert_eq!(out.status.code(), Some(0), "{stdout}");
+}
+
+/// `method: nelder_mead`: the optimiser refines each row from its best Monte Carlo
+/// candidates; a row matched by the draws costs no optimiser run, the others get at most
+/// `evaluations`; no row ends farther than its Monte Carlo best; every chosen input stays in
+/// its range; the chosen evaluation's rows are in `optimiser_runs.parquet`; and the tables
+/// are the same bytes at 1 and 2 threads and from two shards and a merge.
+#[test]
+fn nelder_mead_refines_rows_and_is_independent_of_threads_and_shards() {
+    let dir = scratch("nm");
+    let mc = load(SMALL, &dir);
+    let mc_dir = run_study(&mc, &opts(&dir.join("mc"), 2, Shard::default()))
+        .unwrap()
+        .dir;
+    let text = SMALL.replace(
+        "samples: 6\n",
+        "samples: 6\n  method: nelder_mead\n  nelder_mead: { starts: 2, evaluations: 40 }\n",
+    );
+    let study = load(&text, &dir);
+    let one = run_study(&study, &opts(&dir.join("t1"), 1, Shard::default())).unwrap();
+    let two = run_study(&study, &opts(&dir.join("t2"), 2, Shard::default())).unwrap();
+    for s in 0..2 {
+        let shard = Shard { index: s, count: 2 };
+        run_study(&study, &opts(&dir.join("sh"), 1, shard)).unwrap();
+    }
+    for file in [
+        "calibration.parquet",
+        "optimiser_runs.parquet",
+        "optimiser_pedestrians.parquet",
+    ] {
+        let bytes = |d: &Path| std::fs::read(d.join(file)).unwrap();
+        assert_eq!(bytes(&one.dir), bytes(&two.dir), "1 vs 2 threads: {file}");
+        let sharded = read_parquet(&dir.join("sh/calib").join(file)).unwrap();
+        let t1 = read_parquet(&one.dir.join(file)).unwrap();
+        for name in t1.names() {
+            assert_eq!(
+                t1.column(name),
+                sharded.column(name),
+                "shards: {file} {name}"
+            );
+        }
+    }
+    let t = read_parquet(&one.dir.join("calibration.parquet")).unwrap();
+    let m = read_parquet(&mc_dir.join("calibration.parquet")).unwrap();
+    let (d, d_mc) = (f64_col(&t, "distance"), f64_col(&m, "distance"));
+    let (opt, cands) = (f64_col(&t, "optimiser_runs"), f64_col(&t, "candidates"));
+    let matched = |t: &Table, r: usize| t.column("matched").unwrap()[r] == Some(Value::Bool(true));
+    let optimised = read_parquet(&one.dir.join("optimiser_runs.parquet")).unwrap();
+    let ids: Vec<String> = (0..optimised.len())
+        .map(|i| format!("{:?}", optimised.column("run_id").unwrap()[i]))
+        .collect();
+    assert_eq!(
+        ids.len() as f64,
+        opt.iter().map(|o| o.unwrap()).sum::<f64>()
+    );
+    let v_exp = [1.13, 1.33, 1.60];
+    let speed = f64_col(&t, "cohorts.ts1.speed");
+    let xi = f64_col(&t, "cohorts.ts1.model.bipedal.damping_ratio");
+    let mut refined = 0;
+    for r in 0..3 {
+        assert_eq!(cands[r], Some(6.0 + opt[r].unwrap()), "row {r}");
+        assert!(
+            d[r].unwrap() <= d_mc[r].unwrap(),
+            "row {r}: {d:?} vs {d_mc:?}"
+        );
+        assert!(!matched(&m, r) || matched(&t, r), "row {r}");
+        if matched(&m, r) {
+            assert_eq!(opt[r], Some(0.0), "row {r} is matched by the draws");
+        } else {
+            assert!(opt[r].unwrap() >= 1.0 && opt[r].unwrap() <= 40.0, "row {r}");
+        }
+        if d[r].unwrap() < d_mc[r].unwrap() {
+            refined += 1;
+            let id = format!("{:?}", t.column("run_id").unwrap()[r]);
+            assert!(ids.contains(&id), "row {r}: the chosen evaluation is kept");
+        }
+        let v = speed[r].unwrap();
+        assert!(v >= 0.8 * v_exp[r] && v <= 1.1 * v_exp[r], "row {r}: v {v}");
+        assert!((0.03..=0.13).contains(&xi[r].unwrap()), "row {r}");
+    }
+    assert!(
+        refined >= 1,
+        "the optimiser improves a row of six draws: {d:?} vs {d_mc:?}"
+    );
+}
+
+/// `keep:` with the optimiser: `all` keeps every evaluation in `optimiser_runs.parquet` (and
+/// their walkers in `optimiser_pedestrians.parquet`), `best` only the evaluation each row
+/// chose; the Monte Carlo candidates stay in `runs/` either way.
+#[test]
+fn keep_sets_the_optimiser_rows() {
+    let dir = scratch("keep");
+    let nm = "samples: 6\n  method: nelder_mead\n  nelder_mead: { starts: 2, evaluations: 30 }\n";
+    let rows = |keep: &str| {
+        let text = SMALL.replace("samples: 6\n", &format!("{nm}  keep: {keep}\n"));
+        let study = load(&text, &dir);
+        let report = run_study(&study, &opts(&dir.join(keep), 2, Shard::default())).unwrap();
+        let t = read_parquet(&report.dir.join("calibration.parquet")).unwrap();
+        let runs = read_parquet(&report.dir.join("optimiser_runs.parquet")).unwrap();
+        let peds = read_parquet(&report.dir.join("optimiser_pedestrians.parquet")).unwrap();
+        let mc = stride::output::read_dataset(&report.dir.join("runs")).unwrap();
+        assert_eq!(mc.len(), 18, "keep: {keep}: every Monte Carlo candidate");
+        let ids = |t: &Table| -> Vec<String> {
+            (0..t.len())
+                .map(|i| format!("{:?}", t.column("run_id").unwrap()[i]))
+                .collect()
+        };
+        let chosen: Vec<String> = ids(&t)
+            .into_iter()
+            .filter(|id| ids(&runs).contains(id))
+            .collect();
+        let used: f64 = f64_col(&t, "optimiser_runs")
+            .iter()
+            .map(|o| o.unwrap())
+            .sum();
+        assert!(peds.len() <= runs.len(), "at most one walker a run");
+        (runs.len(), used as usize, chosen.len())
+    };
+    let (all, used, chosen_all) = rows("all");
+    assert_eq!(all, used, "keep: all holds every evaluation");
+    let (best, used_best, chosen) = rows("best");
+    assert_eq!(used_best, used, "keep does not change the search");
+    assert_eq!(best, chosen, "keep: best holds only chosen evaluations");
+    assert_eq!(chosen, chosen_all);
+    assert!((1..=3).contains(&best), "{best}");
+}
