@@ -40,4 +40,4 @@ calibrate:
     - { metric: dlf1, column: dlf1_exp }
 
 expect:
-  - { scenario: bm1, metric: calibration.matched, value: 34, abs_tol: 2, source: "issue 11: at least 32 of the 34 Table A.1 rows matched to two decimals" }
+  - { scenario: bm1, metric: calibration.matched, value: 34, abs_tol: 1, source: "issue 11: at least as many rows as the Monte Carlo study (33 of 34 with 5 000 candidates a row), with at most a tenth of its runs" }
