@@ -404,7 +404,8 @@ fn solve_into(
     // only once every other shard has committed its chunks.
     let complete = opts.shard.count == 1 || committed == total;
     if complete {
-        let (s, all_failed) = finalize(study, dir, &range, start, stages)?;
+        // In the pool, so that `--threads` also bounds a calibration's optimiser stage.
+        let (s, all_failed) = pool.install(|| finalize(study, dir, &range, start, stages))?;
         stages = s;
         if opts.shard.count == 1 {
             // Counted from the rows, not from the kept chunks' records.
