@@ -211,6 +211,9 @@ pub struct Manifest {
     pub files: Vec<ManifestFile>,
     /// Each scenario's scheme and step, as `stride validate` prints them.
     pub solvers: Vec<ManifestSolver>,
+    /// A calibration's candidates counted apart (a rejected candidate is not a failure).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<CalibrationCounts>,
 }
 
 /// The scheme and step of a scenario's first run (the default rule sets each run's own step
@@ -229,6 +232,25 @@ pub struct ManifestSolver {
     pub expected_error: Option<f64>,
     /// Why the run has no scheme (no pedestrians, or its error).
     pub note: Option<String>,
+}
+
+/// A calibration's candidates over all its rows, as the manifest and `stride run` give them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct CalibrationCounts {
+    /// Case rows (scenario × case).
+    pub rows: u64,
+    /// Rows matched.
+    pub matched: u64,
+    /// Candidate runs, Monte Carlo and optimiser.
+    pub candidates: u64,
+    /// Candidates that passed the validity rule.
+    pub valid: u64,
+    /// Candidates rejected: not a valid gait, or refused by their pedestrian model.
+    pub rejected: u64,
+    /// Candidates that failed for another reason (a run error: exit 1).
+    pub run_errors: u64,
+    /// Of the candidates, those the optimiser made.
+    pub optimiser_runs: u64,
 }
 
 /// A file of the dataset as the manifest lists it.

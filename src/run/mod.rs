@@ -316,6 +316,8 @@ fn solve_into(
             "summary.parquet",
             verdicts::FILE,
             calibrate::FILE,
+            calibrate::OPTIMISER_RUNS,
+            calibrate::OPTIMISER_PEDESTRIANS,
         ] {
             match std::fs::remove_file(dir.join(f)) {
                 Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(e)),
@@ -411,7 +413,8 @@ fn solve_into(
     // only once every other shard has committed its chunks.
     let complete = opts.shard.count == 1 || committed == total;
     if complete {
-        let (s, all_failed) = finalize(study, dir, &range, start, stages)?;
+        // In the pool, so that `--threads` also bounds a calibration's optimiser stage.
+        let (s, all_failed) = pool.install(|| finalize(study, dir, &range, start, stages))?;
         stages = s;
         if opts.shard.count == 1 {
             // Counted from the rows, not from the kept chunks' records.
@@ -654,8 +657,9 @@ pub fn finalize(
             },
         );
     }
-    if let Some(file) = calibrate::write(study, dir, &prov).map_err(io)? {
-        files.insert(1, file);
+    let calibration = calibrate::write(study, dir, &prov).map_err(io)?;
+    if let Some((written, _)) = &calibration {
+        files.splice(1..1, written.iter().cloned());
     }
     lap.lap(&mut stages.summary_s);
     let manifest = output::Manifest {
@@ -676,6 +680,7 @@ pub fn finalize(
             .collect(),
         files,
         solvers: manifest_solvers(study),
+        calibration: calibration.map(|(_, counts)| counts),
     };
     output::write_manifest(dir, &manifest).map_err(io)?;
     Ok((stages, failed))
@@ -931,7 +936,11 @@ pub fn cli_run(
     if report.finalized {
         on_complete(&report.dir)?;
     }
-    Ok(u8::from(report.failed > 0))
+    let failed = match calibrate::run_errors(&study, &report, opts).map_err(|e| e.to_string())? {
+        Some(errors) => errors,
+        None => report.failed,
+    };
+    Ok(u8::from(failed > 0))
 }
 
 /// `stride merge DIR`: after sharded runs, verify every chunk and write summary and manifest.
@@ -988,6 +997,11 @@ pub fn cli_check(paths: &[PathBuf], opts: &RunOptions) -> Result<u8, String> {
         let mut rows = check::compare(&study, &runs, &peds);
         calibrate::fill_checks(&study, &report.dir, &mut rows).map_err(|e| e.to_string())?;
         out!("{}", check::render(&study, &rows));
+        if let Some(text) = calibrate::render(&study, &report.dir).map_err(|e| e.to_string())? {
+            out!("{text}");
+        }
+        let errors = calibrate::run_errors(&study, &report, opts).map_err(|e| e.to_string())?;
+        missed += errors.map_or(0, |e| usize::from(e > 0));
         print_verdicts(&report.dir)?;
         if opts.verbose {
             eprint!("{}", report.render_work());

@@ -6,6 +6,7 @@ use stride::output::{Value, read_dataset};
 use stride::run::check::compare;
 use stride::run::{RunOptions, Shard, run_study};
 use stride::study::Study;
+use stride::study::spec::ExpectValue;
 
 const STUDY: &str = r#"study: stats
 seed: 7
@@ -140,11 +141,14 @@ fn the_crowd_study_p95_values_are_the_setra_equivalent_crowd() {
             .expect("a_max_<point>");
         let p = s.points.iter().position(|q| q.name == point).unwrap();
         let code = crowd.steady_peaks(&s, 0)[p];
+        let ExpectValue::Num(value) = e.value else {
+            panic!("{}: a number, not a case column", e.metric.value)
+        };
         assert!(
-            (code - e.value).abs() <= 5e-4,
+            (code - value).abs() <= 5e-4,
             "{}: Sétra {class:?} gives {code}, the study says {}",
             e.metric.value,
-            e.value
+            value
         );
     }
 }
