@@ -29,6 +29,8 @@ scenarios:
 
 cases:
   csv: cases/table_a1_ts1.csv
+  # As in ts1-calibration-bm1.yaml: the E0 columns are BM2's, the ref_ columns Table A.4's.
+  carry: [e0_exp, e0_factor_min, e0_factor_max, ref_bm1_v, ref_bm1_xi, ref_bm2_v, ref_bm2_xi, ref_bm2_e0]
 
 calibrate:
   samples: 100
