@@ -425,6 +425,15 @@ fn every_shipped_study_has_a_page() {
             }
             None => text,
         };
+        // And an optimiser's evaluations: 10 a case row.
+        let text = match text.find("evaluations: ") {
+            Some(at) => {
+                let start = at + "evaluations: ".len();
+                let end = start + text[start..].find([',', ' ', '}']).unwrap();
+                format!("{}10{}", &text[..start], &text[end..])
+            }
+            None => text,
+        };
         let study = tmp.path().join(p.file_name().unwrap());
         std::fs::write(&study, text).unwrap();
         let out = tmp.path().join("out").join(p.file_stem().unwrap());
