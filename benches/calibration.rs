@@ -9,8 +9,9 @@
 //! `STRIDE_BENCH_CALIBRATION_SAMPLES` sets the Monte Carlo study's candidates per row (e.g.
 //! 500) on a slow machine.
 
+mod support;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 /// What one `stride run` of a calibration took and gave.
 struct Ran {
@@ -20,23 +21,11 @@ struct Ran {
 }
 
 fn run(study: &Path, out: &Path) -> Ran {
-    let _ = std::fs::remove_dir_all(out);
-    let start = std::time::Instant::now();
-    let o = Command::new(env!("CARGO_BIN_EXE_stride"))
-        .args(["run", study.to_str().unwrap(), "-o", out.to_str().unwrap()])
-        .args(["--threads", "2"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let wall_s = start.elapsed().as_secs_f64();
-    let dir = std::fs::read_dir(out)
-        .unwrap()
-        .next()
-        .unwrap()
-        .unwrap()
-        .path();
-    let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    let support::Finished {
+        wall_s,
+        manifest: m,
+        ..
+    } = support::stride_run(study, out, 2);
     let stages = m["stage_seconds"]
         .as_object()
         .map(|o| {

@@ -14,8 +14,9 @@
 //! `STRIDE_BENCH_RUNS` scales the cheap study and `STRIDE_BENCH_CROSSINGS` the crossings study
 //! down (e.g. 100000) on a slow machine.
 
+mod support;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
@@ -58,29 +59,11 @@ fn stage_table(title: &str, stages: &[(String, f64)]) -> String {
 }
 
 fn run(study: &Path, out: &Path, threads: u32) -> Ran {
-    let _ = std::fs::remove_dir_all(out);
-    let start = std::time::Instant::now();
-    let o = Command::new(env!("CARGO_BIN_EXE_stride"))
-        .args([
-            "run",
-            study.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--threads",
-            &threads.to_string(),
-        ])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let elapsed_s = start.elapsed().as_secs_f64();
-    let dir = std::fs::read_dir(out)
-        .unwrap()
-        .next()
-        .unwrap()
-        .unwrap()
-        .path();
-    let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    let support::Finished {
+        wall_s: elapsed_s,
+        dir,
+        manifest: m,
+    } = support::stride_run(study, out, threads);
     const STAGES: [&str; 7] = [
         "load", "build", "solve", "metrics", "rows", "write", "summary",
     ];
