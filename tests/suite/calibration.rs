@@ -2,6 +2,7 @@
 //! errors, the Monte Carlo selection and `calibration.parquet`, its independence of threads
 //! and shards, and the shipped TS1 calibration (Table A.1 → Table A.4) in a reduced form.
 
+use crate::cli_errors::assert_located;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use stride::output::{Table, Value, read_parquet};
@@ -64,26 +65,12 @@ fn load(text: &str, dir: &Path) -> Study {
     Study::from_text(&path, text.to_string()).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// `stride validate` on `text` with `from` replaced by `to`: exit 2, the line, the key path
-/// and what is wrong.
+/// `stride validate` of SMALL with `from` replaced by `to`: exit 2, the line, the key path and
+/// what is wrong (`cli_errors::assert_located`).
 fn assert_refused(from: &str, to: &str, line: u32, key: &str, says: &str) {
     assert!(SMALL.contains(from), "test setup: `{from}` not in SMALL");
-    let dir = scratch(&format!("err-{line}-{}", key.replace('.', "-")));
-    let path = dir.join("bad.yaml");
-    std::fs::write(&path, SMALL.replacen(from, to, 1)).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_stride"))
-        .arg("validate")
-        .arg(&path)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(
-        stderr.contains(&format!("bad.yaml:{line}:")),
-        "line {line}: {stderr}"
-    );
-    assert!(stderr.contains(key), "key `{key}`: {stderr}");
-    assert!(stderr.contains(says), "`{says}`: {stderr}");
+    let name = format!("calib-err-{line}-{}.yaml", key.replace('.', "-"));
+    assert_located(&SMALL.replacen(from, to, 1), &name, line, key, says);
 }
 
 #[test]

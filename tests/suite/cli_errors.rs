@@ -63,6 +63,7 @@ fn assert_error(name: &str, from: &str, to: &str, line: u32, key: &str, says: &s
 pub(crate) fn assert_located(text: &str, name: &str, line: u32, key: &str, says: &str) {
     let o = validate(text, name);
     assert_eq!(o.code, 2, "exit code for {name}: {}", o.stderr);
+    assert!(!o.stderr.contains("panicked"), "{name}: {}", o.stderr);
     assert!(
         o.stderr.contains(&format!("{name}:{line}:")),
         "{name}: no `{name}:{line}:` in\n{}",

@@ -3,8 +3,8 @@
 //! case row's own value (`value: { column }`, `rows`), their located refusals, and the
 //! shipped `studies/ts1-correlation.yaml` against the table's printed DLF1 and errors.
 
+use crate::cli_errors::assert_located;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use stride::output::{Table, Value, read_dataset, read_parquet};
 use stride::run::check::{CheckRow, compare, render};
 use stride::run::{RunOptions, Shard, run_study};
@@ -182,26 +182,11 @@ fn expectation_per_case_row() {
 }
 
 /// `stride validate` of SMALL with `from` replaced by `to`: exit 2, the line, the key path and
-/// what is wrong.
+/// what is wrong (`cli_errors::assert_located`).
 fn assert_refused(from: &str, to: &str, line: u32, key: &str, says: &str) {
     assert!(SMALL.contains(from), "test setup: `{from}` not in SMALL");
-    let dir = scratch(&format!("err-{line}-{}", key.replace('.', "-")));
-    let path = dir.join("bad.yaml");
-    std::fs::write(&path, SMALL.replacen(from, to, 1)).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_stride"))
-        .arg("validate")
-        .arg(&path)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(
-        stderr.contains(&format!("bad.yaml:{line}:")),
-        "line {line}: {stderr}"
-    );
-    assert!(stderr.contains(key), "key `{key}`: {stderr}");
-    assert!(stderr.contains(says), "`{says}`: {stderr}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
+    let name = format!("corr-err-{line}-{}.yaml", key.replace('.', "-"));
+    assert_located(&SMALL.replacen(from, to, 1), &name, line, key, says);
 }
 
 #[test]
