@@ -16,7 +16,7 @@
 use super::groups::{ActiveGroup, ActiveSet};
 use super::record::{Outputs, PointRecorder};
 use super::vector::{ModeVector, dot};
-use super::{BodyCoefficients, LinearSystem};
+use super::{BodyCoefficients, LinearSystem, ModeCoefficients};
 use crate::solver::error::SolverError;
 use crate::solver::response::SeriesSink;
 use nalgebra::{Matrix4, Matrix5};
@@ -51,7 +51,29 @@ pub(super) fn curvature_gain(omega_sq: f64, damping_per_s: f64, dt_s: f64) -> [f
     [4.0 * (x[(0, 3)] - x[(0, 4)]), 4.0 * (x[(1, 3)] - x[(1, 4)])]
 }
 
+/// A mode's curvature gain ([`curvature_gain`]) for the quadratic hold, zero for the linear.
+pub(super) fn mode_curvature(md: &ModeCoefficients, quadratic: bool, dt_s: f64) -> [f64; 2] {
+    if quadratic {
+        curvature_gain(
+            md.stiffness_n_per_m / md.mass_kg,
+            md.damping_n_s_per_m / md.mass_kg,
+            dt_s,
+        )
+    } else {
+        [0.0; 2]
+    }
+}
+
 impl Propagator {
+    /// A mode's step over `dt_s` (from its k/m and c/m).
+    pub(super) fn of_mode(md: &ModeCoefficients, dt_s: f64) -> Self {
+        Self::new(
+            md.stiffness_n_per_m / md.mass_kg,
+            md.damping_n_s_per_m / md.mass_kg,
+            dt_s,
+        )
+    }
+
     /// From ω² = k/m (1/s²) and d = c/m (1/s): the exponential of the oscillator augmented
     /// with q(t) = q0 + (q1 − q0) t/h, whose last two columns give g0 + g1 and g1.
     pub(super) fn new(omega_sq: f64, damping_per_s: f64, dt_s: f64) -> Self {
@@ -304,29 +326,10 @@ pub(super) fn step_loop<V: ModeVector, const QUADRATIC: bool>(
     let m = modes.len();
     let h = model.dt_s;
     let half = 0.5 * h;
-    let props: Vec<Propagator> = modes
-        .iter()
-        .map(|md| {
-            Propagator::new(
-                md.stiffness_n_per_m / md.mass_kg,
-                md.damping_n_s_per_m / md.mass_kg,
-                h,
-            )
-        })
-        .collect();
+    let props: Vec<Propagator> = modes.iter().map(|md| Propagator::of_mode(md, h)).collect();
     let curvature: Vec<[f64; 2]> = modes
         .iter()
-        .map(|md| {
-            if QUADRATIC {
-                curvature_gain(
-                    md.stiffness_n_per_m / md.mass_kg,
-                    md.damping_n_s_per_m / md.mass_kg,
-                    h,
-                )
-            } else {
-                [0.0; 2]
-            }
-        })
+        .map(|md| mode_curvature(md, QUADRATIC, h))
         .collect();
     let of = |f: fn(&Propagator) -> f64| V::from_fn(m, |i| f(&props[i]));
     let mp = ModePropagators::<V> {

@@ -12,7 +12,7 @@
 //! run (not yet entered, or retired) is masked out of the sums there, as the scalar active set
 //! leaves it out.
 
-use super::exact::{BodyPropagator, Propagator, curvature_gain, solve_near_identity};
+use super::exact::{BodyPropagator, Propagator, mode_curvature, solve_near_identity};
 use super::groups::{PhaseClock, activation_order, sample_at};
 use super::record::Outputs;
 use super::{Group, Integrator, LinearSystem};
@@ -242,28 +242,10 @@ struct Modes<const M: usize, const W: usize> {
 impl<const M: usize, const W: usize> Modes<M, W> {
     fn new(lanes: &[&LaneRun<'_>; W], h: f64, quadratic: bool) -> Self {
         let props: [[Propagator; M]; W] = std::array::from_fn(|l| {
-            std::array::from_fn(|i| {
-                let md = &lanes[l].model.modes[i];
-                Propagator::new(
-                    md.stiffness_n_per_m / md.mass_kg,
-                    md.damping_n_s_per_m / md.mass_kg,
-                    h,
-                )
-            })
+            std::array::from_fn(|i| Propagator::of_mode(&lanes[l].model.modes[i], h))
         });
         let curvature: [[[f64; 2]; M]; W] = std::array::from_fn(|l| {
-            std::array::from_fn(|i| {
-                let md = &lanes[l].model.modes[i];
-                if quadratic {
-                    curvature_gain(
-                        md.stiffness_n_per_m / md.mass_kg,
-                        md.damping_n_s_per_m / md.mass_kg,
-                        h,
-                    )
-                } else {
-                    [0.0; 2]
-                }
-            })
+            std::array::from_fn(|i| mode_curvature(&lanes[l].model.modes[i], quadratic, h))
         });
         let of = |f: &dyn Fn(&Propagator) -> f64| -> ModeLanes<M, W> {
             std::array::from_fn(|i| std::array::from_fn(|l| f(&props[l][i])))
