@@ -6,6 +6,7 @@
 //! Numerical core: the readers in `records` hand over a [`Trial`] (SI units, lab frame with x
 //! along the walkway and z up); nothing here reads a file.
 
+mod com;
 pub mod filter;
 mod platform;
 mod process;

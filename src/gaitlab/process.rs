@@ -1,6 +1,7 @@
 //! The processing chain of Section 3.3.2.1–2: offsets, filters, 100 Hz grid, gait events,
 //! the line spectrum of the repeated record, and the per-step leg fits.
 
+use super::com;
 use super::filter::{Butterworth, at_time, resample};
 use super::platform::Motion;
 use super::{
@@ -26,8 +27,11 @@ struct Grid {
     /// Per foot vertical and longitudinal GRF, N.
     fz: [Vec<f64>; 2],
     fx: [Vec<f64>; 2],
-    /// CoM (x, z), m.
+    /// CoM (x, z) from the markers, m.
     com: Vec<[f64; 2]>,
+    /// The CoM the leg fits use: `com` plus the band its filter removed, from the forces
+    /// (docs/records.md "Leg fit"); `com` when the body's mass is not known.
+    leg_com: Vec<[f64; 2]>,
     /// Heel and toe (x, z) per foot, m.
     heel: [Vec<[f64; 2]>; 2],
     toe: [Vec<[f64; 2]>; 2],
@@ -106,7 +110,6 @@ pub fn process(trial: &Trial, setup: &Setup) -> Result<Crossing, String> {
         _ => None,
     };
     let (fz_native, fx_native) = foot_forces(trial, setup, n, motion.as_ref())?;
-    let grid = to_grid(trial, setup, &fz_native, &fx_native, motion.as_ref())?;
     let mut events = Vec::new();
     for side in Side::BOTH {
         let i = side as usize;
@@ -114,6 +117,26 @@ pub fn process(trial: &Trial, setup: &Setup) -> Result<Crossing, String> {
         events.extend(contacts.into_iter().map(|(td, to)| (td, to, side)));
     }
     events.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let total: Vec<f64> = fz_native[0]
+        .iter()
+        .zip(&fz_native[1])
+        .map(|(a, b)| a + b)
+        .collect();
+    let mass = match (setup.mass_kg, events.get(1), events.last()) {
+        (Some(m), _, _) => Some(m),
+        (None, Some(second), Some(last)) if events.len() >= 3 => Some(body_mass_kg(
+            &fourier_window(&total, trial.force_rate_hz, second.0, last.0),
+        )),
+        _ => None,
+    };
+    let grid = to_grid(
+        trial,
+        setup,
+        [&fz_native, &fx_native],
+        total,
+        motion.as_ref(),
+        mass,
+    )?;
     let mut steps: Vec<Step> = events
         .iter()
         .map(|&(td, to, foot)| stance(&grid, setup, foot, td, to))
@@ -257,14 +280,18 @@ pub(super) fn fill_gaps(x: &mut [f64]) -> Result<(), ()> {
 }
 
 /// Forces and markers on the common 100 Hz grid; markers gap-filled and low-passed (2nd
-/// order, 6 Hz, zero phase); x flipped when the subject walks towards −x.
+/// order, 6 Hz, zero phase); x flipped when the subject walks towards −x. `forces` are each
+/// foot's vertical and longitudinal force and `total` the vertical sum, at the force rate;
+/// with the body's `mass_kg` the leg fits' CoM gets the band the marker filter removes.
 fn to_grid(
     trial: &Trial,
     setup: &Setup,
-    fz: &[Vec<f64>; 2],
-    fx: &[Vec<f64>; 2],
+    forces: [&PerFoot; 2],
+    total: Vec<f64>,
     motion: Option<&Motion>,
+    mass_kg: Option<f64>,
 ) -> Result<Grid, String> {
+    let [fz, fx] = forces;
     let filter = Butterworth::low_pass(2, 6.0, trial.marker_rate_hz)?;
     let m = &trial.markers;
     let nm = m
@@ -319,8 +346,26 @@ fn to_grid(
     } else {
         -1.0
     };
+    let mut leg_com = com.clone();
+    if let Some(mass) = mass_kg {
+        let longitudinal: Vec<f64> = fx[0].iter().zip(&fx[1]).map(|(a, b)| a + b).collect();
+        let band = com::force_band(
+            &longitudinal,
+            &total,
+            trial.force_rate_hz,
+            mass,
+            &filter,
+            trial.marker_rate_hz,
+            count,
+        );
+        for (k, c) in leg_com.iter_mut().enumerate() {
+            c[0] += band[0][k];
+            c[1] += band[1][k];
+        }
+    }
     let flip = |t: &mut Vec<[f64; 2]>| t.iter_mut().for_each(|p| p[0] *= sign);
     flip(&mut com);
+    flip(&mut leg_com);
     let mut heel: [Vec<[f64; 2]>; 2] = Default::default();
     let mut toe: [Vec<[f64; 2]>; 2] = Default::default();
     for side in Side::BOTH {
@@ -344,9 +389,10 @@ fn to_grid(
         fz: [on_grid(&fz[0], 1.0), on_grid(&fz[1], 1.0)],
         fx: [on_grid(&fx[0], sign), on_grid(&fx[1], sign)],
         com,
+        leg_com,
         heel,
         toe,
-        total_native: fz[0].iter().zip(&fz[1]).map(|(a, b)| a + b).collect(),
+        total_native: total,
         native_rate_hz: trial.force_rate_hz,
         floor_z_m: setup.floor_z_m,
         platform_m: motion.map_or_else(Vec::new, |m| on_grid(&m.displacement, 1.0)),
@@ -472,7 +518,7 @@ fn stance(grid: &Grid, setup: &Setup, foot: Side, td: f64, to: Option<f64>) -> S
     let points: Vec<(f64, f64)> = used
         .iter()
         .map(|&k| {
-            let c = grid.com[k];
+            let c = grid.leg_com[k];
             let (rx, rz) = (c[0] - foot_x, c[1] - grid.floor(k));
             let l = rx.hypot(rz);
             (l, (grid.fx[i][k] * rx + grid.fz[i][k] * rz) / l)
@@ -564,26 +610,14 @@ fn figures(grid: &Grid, setup: &Setup, steps: &mut [Step]) -> Result<Figures, St
     // too) to the last one: whole steps with every foot in contact on the plates.
     // It is sampled at 100 Hz from the force-rate signal, on a grid that spans it exactly.
     let (a, span) = (steps[1].td_s, last - steps[1].td_s);
-    let n = ((span * PROCESS_RATE_HZ).round() as usize).max(1);
-    let total: Vec<f64> = (0..n)
-        .map(|j| {
-            at_time(
-                &grid.total_native,
-                0.0,
-                grid.native_rate_hz,
-                a + j as f64 * span / n as f64,
-            )
-        })
-        .collect();
+    let total = fourier_window(&grid.total_native, grid.native_rate_hz, a, last);
+    let n = total.len();
     let (i0, i1) = (
         (a * PROCESS_RATE_HZ).round() as usize,
         ((last * PROCESS_RATE_HZ).round() as usize).min(grid.len() - 1),
     );
     let window_steps = steps.len() - 2;
-    let mass = match setup.mass_kg {
-        Some(m) => m,
-        None => total.iter().sum::<f64>() / total.len().max(1) as f64 / G,
-    };
+    let mass = setup.mass_kg.unwrap_or_else(|| body_mass_kg(&total));
     let weight = mass * G;
     let cadence_hz = window_steps as f64 / span;
     let (fs, amplitudes) = line_spectrum(&total, n as f64 / span, cadence_hz).ok_or_else(|| {
@@ -652,6 +686,23 @@ fn figures(grid: &Grid, setup: &Setup, steps: &mut [Step]) -> Result<Figures, St
             .sqrt(),
         window_steps,
     })
+}
+
+/// The Fourier window's total vertical GRF: `total` (at `rate_hz`) from `from_s` to `to_s`,
+/// sampled at about 100 Hz on a grid that spans it exactly (its last sample one interval
+/// before `to_s`).
+fn fourier_window(total: &[f64], rate_hz: f64, from_s: f64, to_s: f64) -> Vec<f64> {
+    let span = to_s - from_s;
+    let n = ((span * PROCESS_RATE_HZ).round() as usize).max(1);
+    (0..n)
+        .map(|j| at_time(total, 0.0, rate_hz, from_s + j as f64 * span / n as f64))
+        .collect()
+}
+
+/// The subject's mass when not given, kg: the mean total vertical GRF over whole steps
+/// (the Fourier window) / g.
+fn body_mass_kg(window: &[f64]) -> f64 {
+    window.iter().sum::<f64>() / window.len().max(1) as f64 / G
 }
 
 /// Step frequency and the amplitudes at its first four harmonics from the spectrum of `x`

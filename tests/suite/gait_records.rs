@@ -606,11 +606,12 @@ fn vibrating_floor_round_trip_after_the_inertial_subtraction() {
         let (code, text) = gait_with(&dir, std::slice::from_ref(&c3d), name, &config);
         assert_eq!(code, 0, "{name}: {text}");
         let row = &rows(&dir.join(name).join("crossings.parquet"))[0];
-        // k_leg: 1.5 %, not the rigid floor's 1 %: the undamped walker bounces on its legs at
-        // 2.8 Hz on this platform, which the 6 Hz marker filter takes 2 % off (measured:
-        // BM1 +0.72 %, BM2 +1.12 %; docs/records.md).
+        // k_leg within the 1 %, as on rigid ground, though the undamped walker bounces
+        // on its legs at 2.8 Hz on this platform, which the 6 Hz marker filter takes 2 % off
+        // the CoM's motion: the leg fit's CoM takes that band from the forces
+        // (docs/records.md "Leg fit").
         let label = format!("{name} vibrating, {}", sources[k]);
-        check_row(&label, row, &w.truth, 0.015);
+        check_row(&label, row, &w.truth, 0.01);
         // The CSV form (the accelerometer as a `_mps2` column) gives the same crossing.
         let twin = format!("{name}-csv");
         let (code, text) = gait_with(&dir, &[csv], &twin, &config);
