@@ -449,6 +449,17 @@ fn misses(
         got("steps_used"),
         got("r2_min"),
     );
+    let pct = |a: f64, b: f64| 100.0 * (a - b) / b;
+    println!(
+        "{label}, recovered − true: f_s {:+.4} Hz, DLF1 {:+.4}, v {:+.2} %, L_p {:+.2} %, θ0 {:+.2}°, E0 {:+.2} %, k_leg {:+.2} %",
+        got("exp_fs_hz") - truth.fs_hz,
+        got("exp_dlf1") - truth.dlf1,
+        pct(got("exp_v_m_s"), truth.v_mps),
+        pct(got("exp_lp_m"), truth.lp_m),
+        got("exp_theta0_deg") - truth.theta0_deg,
+        pct(got("exp_e0_j"), truth.e0_j),
+        pct(got("exp_kleg_kn_m") * 1000.0, truth.kleg_n_per_m),
+    );
     [
         ("f_s", (got("exp_fs_hz") - truth.fs_hz).abs() <= 0.005),
         ("DLF1", (got("exp_dlf1") - truth.dlf1).abs() <= 0.005),
