@@ -1,7 +1,7 @@
 //! Case tables from Parquet (`cases: { parquet: FILE }`), and what a case table written by a
 //! calibration holds besides its chosen inputs (docs/study-format.md "Chaining"): so that a
 //! calibration's `calibration.parquet`, as it is or converted to CSV, is the `cases:` of the
-//! next study.
+//! next study; and so is the `crossings.parquet` of `stride gait`.
 
 use super::spec::CellSpec;
 
@@ -104,6 +104,51 @@ pub(super) fn read_parquet(bytes: Vec<u8>) -> Result<Sheet, String> {
 /// Whether a case table with these columns is a calibration's output.
 pub(super) fn is_calibration(columns: &[&str]) -> bool {
     CALIBRATION_COLUMNS.iter().all(|c| columns.contains(c))
+}
+
+/// The columns every `crossings.parquet` of `stride gait` has (docs/records.md): a case table
+/// with all of them is that command's output.
+const CROSSINGS_COLUMNS: &[&str] = &["record", "crossing", "status", "exp_fs_hz"];
+
+/// For a table stride wrote (a calibration's output or the crossings of `stride gait`), which
+/// columns the next study reads: all but the bookkeeping. `None` for any other table.
+/// A crossings table's bookkeeping is the walking `scenario` and the crossing's `status` and
+/// `error`, which would clash with the runs' own columns.
+pub(super) fn stride_output_read(columns: &[&str]) -> Option<Vec<bool>> {
+    if is_calibration(columns) {
+        Some(columns.iter().map(|n| !bookkeeping(n, columns)).collect())
+    } else if CROSSINGS_COLUMNS.iter().all(|c| columns.contains(c)) {
+        let skip = |n: &str| matches!(n, "scenario" | "status" | "error");
+        Some(columns.iter().map(|n| !skip(n)).collect())
+    } else {
+        None
+    }
+}
+
+/// In `stride gait`'s crossings (`columns`, `rows`), the first crossing that failed and why:
+/// it has no figures to read. `None` when every crossing is `ok` or the table is another.
+pub(super) fn failed_crossing(columns: &[&str], rows: &[Vec<CellSpec>]) -> Option<(usize, String)> {
+    if !CROSSINGS_COLUMNS.iter().all(|c| columns.contains(c)) {
+        return None;
+    }
+    let at = |name: &str| columns.iter().position(|c| *c == name);
+    let (status, error, record) = (at("status")?, at("error"), at("record")?);
+    let text = |cell: &CellSpec| match cell {
+        CellSpec::Str(s) => s.clone(),
+        CellSpec::Num(x) => x.to_string(),
+    };
+    rows.iter().enumerate().find_map(|(i, row)| {
+        (text(&row[status]) != "ok").then(|| {
+            let why = error.map_or(String::new(), |e| format!(" ({})", text(&row[e])));
+            (
+                i,
+                format!(
+                    "crossing {} has no figures: `stride gait` failed on it{why}",
+                    text(&row[record])
+                ),
+            )
+        })
+    })
 }
 
 /// In a calibration's output, the columns of its bookkeeping: the scenario and case it

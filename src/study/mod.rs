@@ -83,7 +83,8 @@ struct CaseOrigin {
     /// The table's file when the errors point at the study instead (a Parquet file has no
     /// lines): named in every message, with the row.
     within: Option<String>,
-    /// Whether the table is a calibration's output (its plain columns may go unread).
+    /// Whether the table is a calibration's output or `stride gait`'s crossings (its plain
+    /// columns may go unread).
     calibration: bool,
 }
 
@@ -1052,13 +1053,15 @@ fn load_cases(
             );
         }
     }
-    // A calibration's output: its bookkeeping columns are not case values of this study.
+    // A calibration's output or `stride gait`'s crossings: their bookkeeping columns are not
+    // case values of this study.
     let names: Vec<&str> = origin.columns.iter().map(|c| c.0.as_str()).collect();
-    if case_files::is_calibration(&names) {
-        let kept: Vec<bool> = names
-            .iter()
-            .map(|n| !case_files::bookkeeping(n, &names))
-            .collect();
+    if let Some((row, why)) = case_files::failed_crossing(&names, &rows) {
+        return Err(origin
+            .cell_error("status", row, &labels, why)
+            .help("leave out the failed crossings' rows (`status` = failed) before using the table as `cases:`"));
+    }
+    if let Some(kept) = case_files::stride_output_read(&names) {
         retain_kept(&mut origin.columns, &kept);
         origin.cells.iter_mut().for_each(|c| retain_kept(c, &kept));
         rows.iter_mut().for_each(|r| retain_kept(r, &kept));

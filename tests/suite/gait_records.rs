@@ -884,3 +884,144 @@ fn a_study_carries_its_records() {
         "{text}"
     );
 }
+
+/// A study whose walker is each crossing of `crossings.parquet`: its figures set f_s, v, L_p,
+/// the model k_leg, θ0 and the mass by `expr`.
+const CROSSINGS_STUDY: &str = r#"study: from-gait
+seed: 5
+solver: { dt: 0.001 }
+structures:
+  ground: { surface: rigid }
+cohorts:
+  w:
+    mass: { expr: mass_kg }
+    speed: { expr: exp_v_m_s }
+    step_frequency: { expr: exp_fs_hz }
+    model:
+      bipedal: { dof: 1, rest_length: { expr: exp_lp_m },
+                 leg_stiffness: { expr: "1000 * model_kleg_kn_m" }, damping_ratio: 0.08,
+                 attack_angle: { expr: exp_theta0_deg }, initial_conditions: converge,
+                 foot_placement: fixed_step_length }
+scenarios:
+  - { name: bm1, structure: ground, duration: 8.0, transient: 3.0, pedestrians: [{ cohort: w }] }
+cases:
+  parquet: gait/crossings.parquet
+"#;
+
+/// Item 3: `crossings.parquet` is the `cases:` of a study as it is. Its figures set the
+/// walker, each run carries the crossing's other columns (`record`, `exp_dlf1`, …), and the
+/// crossing's `scenario`, `status` and `error` are not read, so they do not clash with the
+/// runs' own columns of those names.
+#[test]
+fn crossings_are_the_cases_of_a_study() {
+    let dir = scratch("chain");
+    let records: Vec<PathBuf> = [(Dof::One, 7), (Dof::Two, 8)]
+        .into_iter()
+        .enumerate()
+        .map(|(i, (dof, seed))| {
+            let p = dir.join(format!("walk{i}.csv"));
+            std::fs::write(&p, walk(params(dof, 0.0), seed).csv).unwrap();
+            p
+        })
+        .collect();
+    let (code, text) = gait(&dir, &records, "gait");
+    assert_eq!(code, 0, "{text}");
+    let study = dir.join("study.yaml");
+    std::fs::write(&study, CROSSINGS_STUDY).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_stride"))
+        .arg("run")
+        .arg(&study)
+        .arg("-o")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{text}");
+    let crossings = stride::output::read_parquet(&dir.join("gait/crossings.parquet")).unwrap();
+    let runs = stride::output::read_dataset(&dir.join("out/from-gait/runs")).unwrap();
+    assert_eq!(runs.len(), 2);
+    let column = |t: &stride::output::Table, name: &str| -> Vec<stride::output::Value> {
+        t.column(name)
+            .unwrap_or_else(|| panic!("no column {name}: {:?}", t.names()))
+            .iter()
+            .map(|c| c.clone().expect("a value"))
+            .collect()
+    };
+    let numbers = |t: &stride::output::Table, name: &str| -> Vec<f64> {
+        column(t, name)
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    for (param, col, scale) in [
+        ("cohorts.w.mass", "mass_kg", 1.0),
+        ("cohorts.w.speed", "exp_v_m_s", 1.0),
+        ("cohorts.w.step_frequency", "exp_fs_hz", 1.0),
+        ("cohorts.w.model.bipedal.rest_length", "exp_lp_m", 1.0),
+        (
+            "cohorts.w.model.bipedal.leg_stiffness",
+            "model_kleg_kn_m",
+            1000.0,
+        ),
+        (
+            "cohorts.w.model.bipedal.attack_angle",
+            "exp_theta0_deg",
+            1.0,
+        ),
+    ] {
+        let want: Vec<u64> = numbers(&crossings, col)
+            .iter()
+            .map(|x| (scale * x).to_bits())
+            .collect();
+        let got: Vec<u64> = numbers(&runs, param).iter().map(|x| x.to_bits()).collect();
+        assert_eq!(got, want, "{param} from {col}");
+    }
+    for carried in ["exp_dlf1", "exp_e0_j", "steps_used"] {
+        assert_eq!(
+            numbers(&runs, carried),
+            numbers(&crossings, carried),
+            "{carried}"
+        );
+    }
+    let strings = |t: &stride::output::Table, name: &str| -> Vec<String> {
+        column(t, name)
+            .into_iter()
+            .map(|v| match v {
+                stride::output::Value::Str(s) => s,
+                other => panic!("{name}: {other:?}"),
+            })
+            .collect()
+    };
+    assert_eq!(strings(&runs, "record"), strings(&crossings, "record"));
+    for own in ["scenario", "status", "error"] {
+        let count = runs.names().iter().filter(|n| *n == own).count();
+        assert_eq!(count, 1, "{own} in {:?}", runs.names());
+    }
+    assert_eq!(strings(&runs, "scenario"), ["bm1", "bm1"], "the runs' own");
+    assert_eq!(strings(&runs, "status"), ["ok", "ok"], "the runs' own");
+    // A failed crossing has no figures: the study is refused, naming it and the row.
+    let short: String = std::fs::read_to_string(&records[0])
+        .unwrap()
+        .lines()
+        .take(2501)
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let bad = dir.join("short.csv");
+    std::fs::write(&bad, short).unwrap();
+    let (code, text) = gait(&dir, &[records[0].clone(), bad], "gait");
+    assert_eq!(code, 1, "{text}");
+    let o = Command::new(env!("CARGO_BIN_EXE_stride"))
+        .arg("validate")
+        .arg(&study)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{text}");
+    assert!(
+        text.contains("crossing ")
+            && text.contains("short.csv has no figures")
+            && text.contains("valid step")
+            && text.contains("(row 2"),
+        "{text}"
+    );
+}
