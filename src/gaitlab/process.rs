@@ -818,6 +818,67 @@ mod tests {
         );
     }
 
+    /// Crossing figures with only the leg fit's mean L_p and k_leg set.
+    fn with_fit(lp_m: f64, kleg_n_per_m: f64) -> Figures {
+        Figures {
+            fs_hz: 1.8,
+            v_mps: 1.2,
+            dlf: [0.3, 0.1, 0.05, 0.02],
+            step_length_m: 0.65,
+            lp_m,
+            kleg_n_per_m,
+            kleg_model_n_per_m: None,
+            e0_j: 840.0,
+            theta0_deg: 70.0,
+            steps_used: 8,
+            steps_excluded: 0,
+            r2_min: 0.99,
+            r2_mean: 0.995,
+            mass_kg: 71.7,
+            com_check_rms_mps2: 0.3,
+            window_steps: 8,
+        }
+    }
+
+    /// Fig. 36: the crossings of one scenario get the least-squares line of k_leg on L_p at
+    /// their own L_p; a scenario with one crossing, or none of distinct L_p, keeps each
+    /// crossing's own k_leg.
+    #[test]
+    fn scenario_line_gives_the_model_stiffness() {
+        // Points (1.15, 18 000), (1.16, 17 000), (1.17, 16 600): the line k = a + b L_p has
+        // b = −70 000 N/m², a = 98 400 N/m: 17 900, 17 200 and 16 500 N/m at their L_p.
+        let mut normal = [
+            with_fit(1.15, 18_000.0),
+            with_fit(1.16, 17_000.0),
+            with_fit(1.17, 16_600.0),
+        ];
+        let mut fast = with_fit(1.20, 15_000.0);
+        let mut same = [with_fit(1.18, 14_000.0), with_fit(1.18, 14_400.0)];
+        let [n0, n1, n2] = &mut normal;
+        let [s0, s1] = &mut same;
+        let mut all: Vec<(&str, &mut Figures)> = vec![
+            ("normal", n0),
+            ("fast", &mut fast),
+            ("normal", n1),
+            ("slow", s0),
+            ("normal", n2),
+            ("slow", s1),
+        ];
+        fit_scenario_stiffness(&mut all);
+        let model: Vec<f64> = normal
+            .iter()
+            .map(|f| f.kleg_model_n_per_m.unwrap())
+            .collect();
+        for (got, want) in model.iter().zip([17_900.0, 17_200.0, 16_500.0]) {
+            assert!((got - want).abs() < 1e-6, "{model:?}");
+        }
+        assert_eq!(fast.kleg_model_n_per_m, Some(15_000.0));
+        assert_eq!(
+            same.map(|f| f.kleg_model_n_per_m),
+            [Some(14_000.0), Some(14_400.0)]
+        );
+    }
+
     #[test]
     fn line_fit_of_a_spring() {
         let pts: Vec<(f64, f64)> = (0..10)

@@ -1025,3 +1025,98 @@ fn crossings_are_the_cases_of_a_study() {
         "{text}"
     );
 }
+
+/// `csv` with `dz` added to the heights of `markers` on the marker rows within `half_s` of
+/// `t_s`.
+fn lift_markers(csv: &str, markers: &[&str], t_s: f64, half_s: f64, dz: f64) -> String {
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    let names: Vec<&str> = header.split(',').collect();
+    let cols: Vec<usize> = markers
+        .iter()
+        .map(|m| {
+            let name = format!("{m}_z_m");
+            names.iter().position(|n| *n == name).unwrap()
+        })
+        .collect();
+    let mut out = format!("{header}\n");
+    for line in lines {
+        let mut cells: Vec<String> = line.split(',').map(str::to_string).collect();
+        let t: f64 = cells[0].parse().unwrap();
+        if (t - t_s).abs() <= half_s {
+            for &c in &cols {
+                if let Ok(z) = cells[c].parse::<f64>() {
+                    cells[c] = (z + dz).to_string();
+                }
+            }
+        }
+        out += &(cells.join(",") + "\n");
+    }
+    out
+}
+
+/// Fig. 34: a touch-down counts only when the heel or toe is near the floor, a toe-off only
+/// when the toe is. With the heel and toe markers held 20 cm up around one touch-down, and the
+/// toe around another stance's toe-off, the plates still see both contacts, but those two
+/// steps are excluded with the reason; the others are used as before.
+#[test]
+fn heel_and_toe_heights_confirm_the_events() {
+    let dir = scratch("fig34");
+    let good = walk(params(Dof::One, 0.0), 3).csv;
+    let path = dir.join("good.csv");
+    std::fs::write(&path, &good).unwrap();
+    let (code, text) = gait(&dir, &[path], "good");
+    assert_eq!(code, 0, "{text}");
+    let steps = rows(&dir.join("good/steps.parquet"));
+    let used = |steps: &[HashMap<String, stride::output::Value>]| -> Vec<bool> {
+        steps
+            .iter()
+            .map(|r| matches!(r.get("included"), Some(stride::output::Value::Bool(true))))
+            .collect()
+    };
+    let before = used(&steps);
+    let (td_step, to_step) = (4, 6);
+    assert!(before[td_step] && before[to_step], "{before:?}");
+    let foot = |k: usize| {
+        if s(&steps[k], "foot") == "left" {
+            "L"
+        } else {
+            "R"
+        }
+    };
+    let heel_toe = [
+        format!("{}HEE", foot(td_step)),
+        format!("{}TOE", foot(td_step)),
+    ];
+    let lifted = lift_markers(
+        &good,
+        &[&heel_toe[0], &heel_toe[1]],
+        f(&steps[td_step], "td_s"),
+        0.06,
+        0.2,
+    );
+    let toe = format!("{}TOE", foot(to_step));
+    let lifted = lift_markers(&lifted, &[&toe], f(&steps[to_step], "to_s"), 0.06, 0.2);
+    let path = dir.join("lifted.csv");
+    std::fs::write(&path, lifted).unwrap();
+    let (code, text) = gait(&dir, &[path], "lifted");
+    assert_eq!(code, 0, "{text}");
+    let after_steps = rows(&dir.join("lifted/steps.parquet"));
+    assert_eq!(after_steps.len(), steps.len());
+    let after = used(&after_steps);
+    for (k, (a, b)) in before.iter().zip(&after).enumerate() {
+        let reason = match after_steps[k].get("reason") {
+            Some(stride::output::Value::Str(r)) => r.clone(),
+            _ => String::new(),
+        };
+        if k == td_step {
+            assert!(!b && reason.starts_with("touch-down at"), "{k}: {reason}");
+            assert!(reason.contains("not confirmed"), "{reason}");
+        } else if k == to_step {
+            assert!(!b && reason.starts_with("toe-off at"), "{k}: {reason}");
+            assert!(reason.contains("not confirmed"), "{reason}");
+        } else {
+            assert_eq!(a, b, "step {k}: {reason}");
+        }
+    }
+}
