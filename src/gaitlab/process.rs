@@ -818,6 +818,36 @@ mod tests {
         );
     }
 
+    /// Fast walking (Section 3.3.2.2): the leg fit leaves out the segment between the
+    /// stance's two vertical force peaks; slow to normal walking fits the whole stance.
+    #[test]
+    fn fast_walking_leaves_out_the_segment_between_the_force_peaks() {
+        // A stance on grid samples 100..140 of the right foot, its peaks at 110 and 130.
+        let force: Vec<f64> = (0..200)
+            .map(|k| match k {
+                100..140 => 600.0 + 300.0 * (PI * (k - 100) as f64 / 20.0).sin().abs(),
+                _ => 0.0,
+            })
+            .collect();
+        let grid = Grid {
+            fz: [vec![0.0; 200], force],
+            fx: [vec![0.0; 200], vec![0.0; 200]],
+            com: Vec::new(),
+            leg_com: Vec::new(),
+            heel: [Vec::new(), Vec::new()],
+            toe: [Vec::new(), Vec::new()],
+            total_native: Vec::new(),
+            native_rate_hz: 1000.0,
+            floor_z_m: 0.0,
+            platform_m: Vec::new(),
+        };
+        let stance: Vec<usize> = (100..140).collect();
+        assert_eq!(fit_samples(&grid, 1, &stance, false), stance);
+        let fast: Vec<usize> = (100..=110).chain(130..140).collect();
+        assert_eq!(fit_samples(&grid, 1, &stance, true), fast);
+        assert_eq!((r2_threshold(false), r2_threshold(true)), (0.77, 0.55));
+    }
+
     /// Crossing figures with only the leg fit's mean L_p and k_leg set.
     fn with_fit(lp_m: f64, kleg_n_per_m: f64) -> Figures {
         Figures {

@@ -421,6 +421,23 @@ fn check_row(label: &str, row: &HashMap<String, stride::output::Value>, truth: &
     assert!(missed.is_empty(), "{label}: {missed:?} out of tolerance");
 }
 
+/// Fig. 32's check: the markers' CoM acceleration minus (GRF − W)/m. On a record processed as
+/// it was made (`consistent`) its RMS is below 0.6 m/s², under a quarter of the 2.5 m/s² RMS
+/// of (GRF − W)/m itself (what is left is mostly the 6 Hz marker filter's rounding of the
+/// CoM's acceleration). A vibrating floor processed as rigid keeps the plates' inertial force
+/// and false contacts in the GRF, and the check shows it: above 2 m/s².
+fn assert_com_check(label: &str, row: &HashMap<String, stride::output::Value>, consistent: bool) {
+    let rms = f(row, "com_check_rms_mps2");
+    if consistent {
+        assert!(rms < 0.6, "{label}: CoM check {rms} m/s²");
+    } else {
+        assert!(
+            rms > 2.0,
+            "{label}: CoM check {rms} m/s² does not show the error"
+        );
+    }
+}
+
 /// The figures of an `ok` crossing row outside the tolerances (printed with the truth).
 fn misses(
     label: &str,
@@ -507,6 +524,7 @@ fn c3d_round_trip_recovers_the_walk() {
     assert_eq!(from_c3d.len(), 2);
     for ((name, w), row) in walks.iter().zip(&from_c3d) {
         check_row(name, row, &w.truth, 0.01);
+        assert_com_check(name, row, true);
     }
     // A truncated C3D file fails alone, named, and the other crossing still comes out.
     let bytes = std::fs::read(&c3ds[0]).unwrap();
@@ -623,6 +641,7 @@ fn vibrating_floor_round_trip_after_the_inertial_subtraction() {
         // (docs/records.md "Leg fit").
         let label = format!("{name} vibrating, {}", sources[k]);
         check_row(&label, row, &w.truth, 0.01);
+        assert_com_check(&label, row, true);
         // The CSV form (the accelerometer as a `_mps2` column) gives the same crossing.
         let twin = format!("{name}-csv");
         let (code, text) = gait_with(&dir, &[csv], &twin, &config);
@@ -653,6 +672,7 @@ fn vibrating_floor_round_trip_after_the_inertial_subtraction() {
         if s(row, "status") == "ok" {
             let missed = misses(&format!("{name} as rigid"), row, &w.truth, 0.01);
             assert!(!missed.is_empty(), "{name}: rigid processing passes too");
+            assert_com_check(&format!("{name} as rigid"), row, false);
             println!("{name} processed as a rigid floor misses {missed:?}");
         } else {
             println!("{name} processed as a rigid floor fails: {text}");
