@@ -1,6 +1,7 @@
 //! Outputs: Parquet tables (zstd, provenance in the footer key-value metadata), the manifest,
 //! and reading them back for `stride check` and `stride merge`.
 
+pub mod select;
 pub mod stream;
 pub(crate) mod summary;
 pub mod table;

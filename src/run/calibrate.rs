@@ -33,7 +33,7 @@ enum Verdict {
 
 /// Whether a failed candidate's error is its pedestrian model refusing or losing the gait
 /// of its inputs (a `cohorts.…` key: not a double support, no converged start, a fall).
-fn refused_by_model(error: &str) -> bool {
+pub(super) fn refused_by_model(error: &str) -> bool {
     error.starts_with("cohorts.")
 }
 
@@ -144,21 +144,33 @@ fn judge(
 }
 
 /// A calibration's outcome: `calibration.parquet`, the counts, and the optimiser's
-/// evaluations to keep (`optimiser_runs.parquet`, `optimiser_pedestrians.parquet`).
+/// evaluations to keep (`optimiser_runs.parquet`, `optimiser_pedestrians.parquet`) or, with
+/// `keep: best`, each row's chosen candidate.
 pub struct Calibration {
     /// One row per scenario × case row.
     pub table: Table,
     /// Candidates over all rows.
     pub counts: CalibrationCounts,
-    /// The optimiser evaluations kept, in row and evaluation order (None for `monte_carlo`).
+    /// The optimiser evaluations kept, in row and evaluation order (None for `monte_carlo`
+    /// and with `keep: best`).
     kept: Option<Vec<RunResult>>,
+    /// With `keep: best`, the chosen candidate of each row that has one, in row order.
+    best: Option<Vec<Chosen>>,
 }
 
-/// The calibration of the complete dataset in `dir` (None without `calibrate:`): the Monte
-/// Carlo candidates read back part by part (only the columns it needs), then, for
-/// `nelder_mead`, each row refined by the optimiser (rows in parallel, each in a fixed
-/// order, so the result does not depend on the threads).
-pub fn table(study: &Study, dir: &Path) -> io::Result<Option<Calibration>> {
+/// A row's chosen candidate, to keep in `runs/` and `pedestrians/` (`keep: best`).
+pub enum Chosen {
+    /// A Monte Carlo candidate: its rows are in the candidate parts.
+    Candidate(RunPlan),
+    /// An optimiser evaluation, with its rows.
+    Optimised(RunPlan, Box<RunResult>),
+}
+
+/// The calibration of the complete dataset in `dir`, its candidates' parts in `parts` (None
+/// without `calibrate:`): the Monte Carlo candidates read back part by part (only the
+/// columns it needs), then, for `nelder_mead`, each row refined by the optimiser (rows in
+/// parallel, each in a fixed order, so the result does not depend on the threads).
+pub fn table(study: &Study, dir: &Path, parts: &Path) -> io::Result<Option<Calibration>> {
     let (Some(spec), Some(targets), Some(cases)) = (
         &study.spec.calibrate,
         study.calibration_targets(),
@@ -181,9 +193,9 @@ pub fn table(study: &Study, dir: &Path) -> io::Result<Option<Calibration>> {
         cols.push(&t.metric);
     }
     let mut problems: BTreeMap<(usize, usize), Problem> = BTreeMap::new();
-    for (first, path) in output::part_files(&dir.join("runs"))? {
+    for (first, path) in output::part_files(&parts.join("runs"))? {
         let runs = output::read_parquet_columns(&path, Some(&run_cols))?;
-        let peds_path = dir.join("pedestrians").join(output::part_name(first));
+        let peds_path = parts.join("pedestrians").join(output::part_name(first));
         let peds = output::read_parquet_columns(&peds_path, Some(&ped_cols))?;
         let text =
             |t: &Table, name: &str, r: usize| match t.column(name).and_then(|c| c[r].as_ref()) {
@@ -304,8 +316,10 @@ pub fn table(study: &Study, dir: &Path) -> io::Result<Option<Calibration>> {
     }
     let mut out = Table::with_schema(&schema);
     let mut counts = CalibrationCounts::default();
-    let mut kept = refine.then(Vec::new);
-    for ((si, case), p) in problems {
+    let keep_best = spec.keep == Keep::Best;
+    let mut kept = (refine && !keep_best).then(Vec::new);
+    let mut chosen_rows = keep_best.then(Vec::new);
+    for ((si, case), mut p) in problems {
         let mut row: output::Row = vec![
             ("scenario".into(), Value::Str(study.plans[si].name.clone())),
             ("case".into(), Value::U32(case as u32)),
@@ -351,19 +365,26 @@ pub fn table(study: &Study, dir: &Path) -> io::Result<Option<Calibration>> {
         counts.optimiser_runs += p.optimiser;
         out.push(row);
         if let Some(kept) = &mut kept {
-            let chosen = best.filter(|n| n.optimised).map(|n| n.plan.id);
-            kept.extend(
-                p.evaluated
-                    .into_iter()
-                    .filter(|(plan, _)| spec.keep == Keep::All || Some(plan.id) == chosen)
-                    .map(|(_, r)| r),
-            );
+            kept.extend(p.evaluated.into_iter().map(|(_, r)| r));
+        } else if let (Some(rows), Some(n)) = (&mut chosen_rows, p.nearest.first()) {
+            let at = p
+                .evaluated
+                .iter()
+                .position(|(plan, _)| plan.id == n.plan.id);
+            rows.push(match at {
+                Some(at) if n.optimised => {
+                    let (plan, result) = p.evaluated.swap_remove(at);
+                    Chosen::Optimised(plan, Box::new(result))
+                }
+                _ => Chosen::Candidate(n.plan.clone()),
+            });
         }
     }
     Ok(Some(Calibration {
         table: out,
         counts,
         kept,
+        best: chosen_rows,
     }))
 }
 
@@ -472,22 +493,40 @@ fn case_columns(study: &Study) -> Vec<(String, Vec<Cell>)> {
         .collect()
 }
 
+/// What [`write`] wrote.
+pub struct Written {
+    /// The files, as the manifest lists them.
+    pub files: Vec<output::ManifestFile>,
+    /// The candidates counted.
+    pub counts: CalibrationCounts,
+    /// With `keep: best`, the plans of the rows kept in `runs/`, in their order.
+    pub kept: Option<Vec<RunPlan>>,
+}
+
 /// Write `calibration.parquet` into `dir` (with the provenance footer, durably) if the study
-/// calibrates, and with `nelder_mead` the optimiser's kept evaluations in
-/// `optimiser_runs.parquet` and `optimiser_pedestrians.parquet` (the `runs`/`pedestrians`
-/// columns); their manifest entries and the counts.
+/// calibrates, from the candidates' parts in `parts`; with `nelder_mead` and `keep: all` the
+/// optimiser's evaluations in `optimiser_runs.parquet` and `optimiser_pedestrians.parquet`
+/// (the `runs`/`pedestrians` columns); with `keep: best` each row's chosen candidate in
+/// `runs/`, `pedestrians/` (and `series/`).
 pub fn write(
     study: &Study,
     dir: &Path,
+    parts: &Path,
     prov: &Provenance,
-) -> io::Result<Option<(Vec<output::ManifestFile>, CalibrationCounts)>> {
-    let Some(c) = table(study, dir)? else {
+) -> io::Result<Option<Written>> {
+    let Some(c) = table(study, dir, parts)? else {
         return Ok(None);
     };
     let mut files = vec![output::ManifestFile {
         path: FILE.into(),
         checksum: output::write_parquet(&dir.join(FILE), &c.table, prov, &[])?,
     }];
+    let mut kept = None;
+    if let Some(best) = c.best {
+        let (written, plans) = super::keep::write_best(study, dir, parts, best, prov)?;
+        files.extend(written);
+        kept = Some(plans);
+    }
     if let Some(kept) = c.kept {
         let pipeline = Pipeline::new(study);
         let peds_schema = pedestrians_schema();
@@ -508,7 +547,11 @@ pub fn write(
             });
         }
     }
-    Ok(Some((files, c.counts)))
+    Ok(Some(Written {
+        files,
+        counts: c.counts,
+        kept,
+    }))
 }
 
 /// The optimiser's evaluations in the `runs` columns (with `method: nelder_mead`).
@@ -567,13 +610,10 @@ pub fn fill_checks(study: &Study, dir: &Path, rows: &mut [CheckRow]) -> io::Resu
 }
 
 /// The run errors among a calibration's candidates (None for another study): from
-/// `calibration.parquet` when the study is complete, else from this shard's `runs/` parts.
-/// Rejected candidates are not among them, so they do not make the exit code 1.
-pub fn run_errors(
-    study: &Study,
-    report: &super::RunReport,
-    opts: &super::RunOptions,
-) -> io::Result<Option<u64>> {
+/// `calibration.parquet` when the study is complete, else this shard's failed runs that
+/// their model did not refuse. Rejected candidates are not among them, so they do not make
+/// the exit code 1.
+pub fn run_errors(study: &Study, report: &super::RunReport) -> io::Result<Option<u64>> {
     if study.spec.calibrate.is_none() {
         return Ok(None);
     }
@@ -586,22 +626,7 @@ pub fn run_errors(
             .sum::<f64>();
         return Ok(Some(sum as u64));
     }
-    let range = opts.shard.range(study.run_count());
-    let mut errors = 0;
-    for (first, path) in output::part_files(&report.dir.join("runs"))? {
-        if !range.contains(&first) {
-            continue;
-        }
-        let t = output::read_parquet_columns(&path, Some(&["status", "error"]))?;
-        let text = |name: &str, r: usize| match t.column(name).and_then(|c| c[r].as_ref()) {
-            Some(Value::Str(s)) => s.as_str(),
-            _ => "",
-        };
-        errors += (0..t.len())
-            .filter(|&r| text("status", r) != "ok" && !refused_by_model(text("error", r)))
-            .count() as u64;
-    }
-    Ok(Some(errors))
+    Ok(Some(report.failed - report.rejected))
 }
 
 /// The calibration in a few lines for `stride run` and `stride check`: per scenario the

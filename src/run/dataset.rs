@@ -156,6 +156,10 @@ pub struct ChunkRecord {
     pub runs: u64,
     /// Of which not `ok`.
     pub failed: u64,
+    /// Of the failed, the calibration candidates their pedestrian model refused (0 outside a
+    /// calibration, and in records written before it was counted).
+    #[serde(default)]
+    pub rejected: u64,
     /// The study hash the chunk was solved from.
     pub study_sha256: String,
     /// Its data files with their checksums (`runs/part-N.parquet` last).
@@ -251,7 +255,13 @@ pub fn verify(dir: &Path, record: &ChunkRecord, hash: &str) -> Result<(), String
             short(&record.study_sha256)
         ));
     }
-    for f in &record.files {
+    verify_files(dir, &record.files)
+}
+
+/// Check files of `dir` against their recorded sizes and checksums: Err names the first
+/// that differs and says how.
+pub fn verify_files(dir: &Path, files: &[ManifestFile]) -> Result<(), String> {
+    for f in files {
         let path = dir.join(&f.path);
         let why = match fs::metadata(&path) {
             Err(e) if e.kind() == io::ErrorKind::NotFound => Some("missing".to_string()),

@@ -10,6 +10,7 @@ pub mod calibrate;
 pub mod check;
 pub mod dataset;
 mod derived;
+mod keep;
 pub mod pipeline;
 mod shard;
 #[macro_use]
@@ -91,6 +92,9 @@ pub struct RunReport {
     pub solved: u64,
     /// Runs of this shard whose status is not `ok` (resumed parts included).
     pub failed: u64,
+    /// Of the failed, the calibration candidates their pedestrian model refused (rejected
+    /// candidates, not run errors).
+    pub rejected: u64,
     /// Runs of this shard.
     pub runs: u64,
     /// Wall time, s.
@@ -131,8 +135,9 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
     // The lock comes first: nothing is read or removed while another writer may be at work.
     let _lock = dataset::lock_slice(&dir, &range)?;
     let holds = dataset::holds(&dir, study)?;
+    let parts = keep::parts_dir(study, &dir);
     if let (dataset::Holds::Same, false, Some(c)) =
-        (&holds, opts.overwrite, dataset::crossing(&dir, &range))
+        (&holds, opts.overwrite, dataset::crossing(&parts, &range))
     {
         return Err(format!(
             "{} was written with another shard layout: its chunk of runs {}..{} crosses this run's slice {}..{}.\n  = help: use the `--shard I/N` of the run that wrote it (with `--resume`), or replace the folder with `--overwrite` (unsharded)",
@@ -155,7 +160,7 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
         }
         dataset::Holds::Same if opts.resume => false,
         dataset::Holds::Same => {
-            let committed: u64 = dataset::readable(&dir)
+            let committed: u64 = dataset::readable(&parts)
                 .iter()
                 .filter(|c| range.contains(&c.first))
                 .map(|c| c.runs)
@@ -164,7 +169,7 @@ pub fn run_study(study: &Study, opts: &RunOptions) -> Result<RunReport, String> 
                 // A complete dataset of this version: solving it again gives the same rows,
                 // built beside it so it stays whole until the new one is.
                 true
-            } else if dataset::present(&dir, &range)?.is_empty() {
+            } else if dataset::present(&parts, &range)?.is_empty() {
                 false
             } else {
                 return Err(format!(
@@ -251,14 +256,25 @@ fn solve_into(
     range: std::ops::Range<u64>,
 ) -> Result<RunReport, String> {
     let start = Instant::now();
+    if opts.resume && keep::finished(study, dir) {
+        match keep::verify_finished(dir) {
+            Ok(()) => return Ok(finished_report(study, dir, range, start)),
+            Err(why) => tracing::warn!(
+                "{}: solving every candidate of this slice again (keep: best kept none): {why}",
+                dir.display()
+            ),
+        }
+    }
     let io = |e: std::io::Error| format!("cannot write outputs in {}: {e}", dir.display());
     let total = study.run_count();
     let chunk = chunk_runs(opts.series || study.spec.scenarios.iter().any(|s| s.record));
-    let chunk_records = dir.join(dataset::META).join("chunks");
+    // The chunks' parts and records: the dataset's own, or its candidates' (`keep: best`).
+    let held = &keep::parts_dir(study, dir);
+    let chunk_records = held.join(dataset::META).join("chunks");
     // Each recorded run spills its series here until its chunk's `series/` part is written.
-    let spill = dir.join(dataset::META).join("spill");
+    let spill = held.join(dataset::META).join("spill");
     for folder in TABLES
-        .map(|t| dir.join(t))
+        .map(|t| held.join(t))
         .iter()
         .chain([&chunk_records, &spill])
     {
@@ -269,22 +285,22 @@ fn solve_into(
         .map(|a| (a, (a + chunk).min(range.end)))
         .collect();
     // Anything in the slice that is not a chunk of this layout (another chunk size) goes.
-    for first in dataset::present(dir, &range)? {
+    for first in dataset::present(held, &range)? {
         if !grid.iter().any(|(a, _)| *a == first) {
             tracing::warn!(
                 "{}: removing chunk {} (not a chunk of this run's layout)",
-                dir.display(),
+                held.display(),
                 output::part_name(first)
             );
-            dataset::remove_chunk(dir, first).map_err(io)?;
+            dataset::remove_chunk(held, first).map_err(io)?;
         }
     }
-    let present = dataset::present(dir, &range)?;
-    let mut failed = 0;
+    let present = dataset::present(held, &range)?;
+    let (mut failed, mut rejected) = (0, 0);
     let mut chunks = Vec::new();
     for &(a, b) in &grid {
         let kept = if opts.resume {
-            dataset::read_chunk(dir, a).and_then(|r| {
+            dataset::read_chunk(held, a).and_then(|r| {
                 if (r.first, r.runs) != (a, b - a) {
                     return Err(format!(
                         "its commit record says runs {}..{}",
@@ -292,18 +308,18 @@ fn solve_into(
                         r.first + r.runs
                     ));
                 }
-                dataset::verify(dir, &r, &study.hash).map(|()| r.failed)
+                dataset::verify(held, &r, &study.hash).map(|()| (r.failed, r.rejected))
             })
         } else {
             Err(String::new())
         };
         match kept {
-            Ok(f) => failed += f,
+            Ok((f, r)) => (failed, rejected) = (failed + f, rejected + r),
             Err(why) => {
                 if opts.resume && present.binary_search(&a).is_ok() {
-                    tracing::warn!("{}: re-solving runs {a}..{b}: {why}", dir.display());
+                    tracing::warn!("{}: re-solving runs {a}..{b}: {why}", held.display());
                 }
-                dataset::remove_chunk(dir, a).map_err(io)?;
+                dataset::remove_chunk(held, a).map_err(io)?;
                 chunks.push((a, b));
             }
         }
@@ -323,6 +339,10 @@ fn solve_into(
                 Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(e)),
                 _ => {}
             }
+        }
+        if keep::keeps_best(study) {
+            // The chosen rows of the stale calibration.
+            keep::clear_tables(dir).map_err(io)?;
         }
     }
     let pool = rayon::ThreadPoolBuilder::new()
@@ -351,7 +371,7 @@ fn solve_into(
                 let (a, b) = (part.first, part.end);
                 write_part(
                     study,
-                    dir,
+                    held,
                     prov,
                     (pipeline.runs_schema(), peds_schema),
                     part,
@@ -387,13 +407,16 @@ fn solve_into(
                 results,
                 counters: crate::solver::Counters::default(),
                 failed: 0,
+                rejected: 0,
             };
             for r in &part.results {
                 part.failed += u64::from(!r.ok);
+                part.rejected += u64::from(!r.ok && refused(study, pipeline, r));
                 part.counters.add(&r.counters);
                 stages.add(&r.stages);
             }
             failed += part.failed;
+            rejected += part.rejected;
             counters.add(&part.counters);
             if parts.send(part).is_err() {
                 // The writer stopped on an error: it says which when joined.
@@ -408,7 +431,7 @@ fn solve_into(
     stages.write_s += write_s;
     progress.finish();
     // A damaged record of another shard leaves the study incomplete here; `merge` names it.
-    let committed: u64 = dataset::readable(dir).iter().map(|c| c.runs).sum();
+    let committed: u64 = dataset::readable(held).iter().map(|c| c.runs).sum();
     // Unsharded, the study is complete now (finalize says why if not); a shard finalizes
     // only once every other shard has committed its chunks.
     let complete = opts.shard.count == 1 || committed == total;
@@ -437,6 +460,7 @@ fn solve_into(
         dir: dir.to_path_buf(),
         solved: todo,
         failed,
+        rejected,
         runs: range.end - range.start,
         wall_s,
         finalized: complete,
@@ -452,6 +476,40 @@ struct Part {
     results: Vec<pipeline::RunResult>,
     counters: crate::solver::Counters,
     failed: u64,
+    rejected: u64,
+}
+
+/// Whether a failed run is a calibration candidate its pedestrian model refused.
+fn refused(study: &Study, pipeline: &pipeline::Pipeline, r: &pipeline::RunResult) -> bool {
+    study.spec.calibrate.is_some()
+        && matches!(pipeline.run_cell(&r.run, "error"),
+            Some(output::Value::Str(e)) if calibrate::refused_by_model(e))
+}
+
+/// The report of a `--resume` of a finished `keep: best` dataset: nothing solved, the
+/// counts from the commit records of the slice.
+fn finished_report(
+    study: &Study,
+    dir: &Path,
+    range: std::ops::Range<u64>,
+    start: Instant,
+) -> RunReport {
+    let records = dataset::readable(&keep::parts_dir(study, dir));
+    let of_slice = || records.iter().filter(|c| range.contains(&c.first));
+    RunReport {
+        dir: dir.to_path_buf(),
+        solved: 0,
+        failed: of_slice().map(|c| c.failed).sum(),
+        rejected: of_slice().map(|c| c.rejected).sum(),
+        runs: range.end - range.start,
+        wall_s: start.elapsed().as_secs_f64(),
+        finalized: true,
+        counters: crate::solver::Counters::default(),
+        stages: work::Stages {
+            load_s: study.load_s,
+            ..work::Stages::default()
+        },
+    }
 }
 
 /// Write a solved chunk's parts (`series/`, `pedestrians/`, `runs/`, each durably and with its
@@ -499,6 +557,7 @@ fn write_part(
         first: part.first,
         runs: part.end - part.first,
         failed: part.failed,
+        rejected: part.rejected,
         study_sha256: study.hash.clone(),
         files,
     };
@@ -540,7 +599,16 @@ pub fn finalize(
         study.path.display(),
         dir.parent().unwrap_or(Path::new(".")).display()
     );
-    let records = dataset::committed(dir).map_err(|e| format!("{e}\n{resume}"))?;
+    let best = keep::keeps_best(study);
+    let _finalizing = best.then(|| keep::lock_finalize(dir)).transpose()?;
+    let parts = keep::parts_dir(study, dir);
+    if keep::finished(study, dir) {
+        // Finalized by another shard meanwhile, or merged again: its candidates are gone.
+        keep::verify_finished(dir).map_err(|why| format!("{}/{why}\n{resume}", dir.display()))?;
+        let failed = dataset::readable(&parts).iter().map(|c| c.failed).sum();
+        return Ok((stages, failed));
+    }
+    let records = dataset::committed(&parts).map_err(|e| format!("{e}\n{resume}"))?;
     let mut counters = std::collections::BTreeMap::new();
     let total = study.run_count();
     let mut next = 0u64;
@@ -571,46 +639,26 @@ pub fn finalize(
             ));
         }
         if !checked.contains(&first) {
-            dataset::verify(dir, record, &study.hash)
-                .map_err(|why| format!("{}/{why}\n{resume}", dir.display()))?;
+            dataset::verify(&parts, record, &study.hash)
+                .map_err(|why| format!("{}/{why}\n{resume}", parts.display()))?;
         }
-        files.extend(record.files.iter().cloned());
-        let table = |t: &str| dir.join(t).join(output::part_name(first));
-        let path = table("runs");
-        let (kv, _) = output::footer(&path).map_err(io)?;
+        let table = |t: &str| parts.join(t).join(output::part_name(first));
+        let (kv, _) = output::footer(&table("runs")).map_err(io)?;
         if let Some((_, v)) = kv.iter().find(|(k, _)| k == work::FOOTER_KEY) {
             work::add_footer_value(v, &mut counters);
         }
-        let mut wanted = vec!["run_id", "status", "uk_na_limit"];
-        wanted.extend(summary.run_metrics().iter().map(String::as_str));
-        let t = output::read_parquet_columns(&path, Some(&wanted)).map_err(io)?;
-        let mut wanted = vec!["run_id"];
-        wanted.extend(output::summary::PEDESTRIAN_METRICS);
-        let peds =
-            output::read_parquet_columns(&table("pedestrians"), Some(&wanted)).map_err(io)?;
-        let (run_ids, ped_ids) = (t.column("run_id"), peds.column("run_id"));
-        let ped_metrics = output::summary::PEDESTRIAN_METRICS.map(|m| peds.column(m));
-        let run_metrics: Vec<_> = summary.run_metrics().iter().map(|m| t.column(m)).collect();
-        let (status, uk_na_limit) = (t.column("status"), t.column("uk_na_limit"));
-        let number = |c: Option<&[Option<output::Value>]>, r: usize| {
-            c.and_then(|c| c[r].as_ref())
-                .and_then(output::Value::as_f64)
-        };
-        let mut p = 0;
-        for r in 0..t.len() {
-            let ok =
-                matches!(status.map(|c| &c[r]), Some(Some(output::Value::Str(s))) if s == "ok");
-            failed += u64::from(!ok);
-            let values = run_metrics.iter().map(|c| number(*c, r));
-            let limit = number(uk_na_limit, r);
-            summary.push(group_key(study, first + r as u64), ok, values, limit);
-            let id = run_ids.map(|c| &c[r]);
-            while p < peds.len() && ped_ids.map(|c| &c[p]) == id {
-                summary.push_pedestrian(ped_metrics.map(|c| number(c, p)));
-                p += 1;
-            }
+        if best {
+            // The candidates are summarised by the chosen rows alone, once they are chosen.
+            failed += record.failed;
+            next = first + record.runs;
+            continue;
         }
-        next = first + t.len() as u64;
+        files.extend(record.files.iter().cloned());
+        let key = |r: usize| group_key(study, &study.plan(first + r as u64));
+        let (rows, not_ok) =
+            summarise_part(&mut summary, &table("runs"), &table("pedestrians"), key).map_err(io)?;
+        failed += not_ok;
+        next = first + rows;
     }
     if next != total {
         return Err(format!(
@@ -618,10 +666,12 @@ pub fn finalize(
             dir.display()
         ));
     }
-    let recorded: std::collections::BTreeSet<&str> =
-        files.iter().map(|f| f.path.as_str()).collect();
+    let recorded: std::collections::BTreeSet<&str> = records
+        .iter()
+        .flat_map(|r| r.files.iter().map(|f| f.path.as_str()))
+        .collect();
     for t in TABLES {
-        for (_, p) in output::part_files(&dir.join(t)).map_err(io)? {
+        for (_, p) in output::part_files(&parts.join(t)).map_err(io)? {
             let rel = format!(
                 "{t}/{}",
                 p.file_name().and_then(|n| n.to_str()).unwrap_or_default()
@@ -629,12 +679,21 @@ pub fn finalize(
             if !recorded.contains(rel.as_str()) {
                 return Err(format!(
                     "{}/{rel} belongs to no committed chunk (a write was interrupted)\n{resume}",
-                    dir.display()
+                    parts.display()
                 ));
             }
         }
     }
     let prov = provenance(study);
+    if best {
+        keep::clear_tables(dir).map_err(io)?;
+    }
+    let calibration = calibrate::write(study, dir, &parts, &prov).map_err(io)?;
+    if let Some(plans) = calibration.as_ref().and_then(|c| c.kept.as_ref()) {
+        let table = |t: &str| dir.join(t).join(output::part_name(0));
+        let key = |r: usize| group_key(study, &plans[r]);
+        summarise_part(&mut summary, &table("runs"), &table("pedestrians"), key).map_err(io)?;
+    }
     let checksum =
         output::write_parquet(&dir.join("summary.parquet"), &summary.finish(), &prov, &[])
             .map_err(io)?;
@@ -657,9 +716,8 @@ pub fn finalize(
             },
         );
     }
-    let calibration = calibrate::write(study, dir, &prov).map_err(io)?;
-    if let Some((written, _)) = &calibration {
-        files.splice(1..1, written.iter().cloned());
+    if let Some(c) = &calibration {
+        files.splice(1..1, c.files.iter().cloned());
     }
     lap.lap(&mut stages.summary_s);
     let manifest = output::Manifest {
@@ -680,10 +738,52 @@ pub fn finalize(
             .collect(),
         files,
         solvers: manifest_solvers(study),
-        calibration: calibration.map(|(_, counts)| counts),
+        calibration: calibration.map(|c| c.counts),
     };
     output::write_manifest(dir, &manifest).map_err(io)?;
+    if best {
+        // The manifest commits the chosen rows: the candidates' parts may go.
+        keep::drop_candidates(&parts).map_err(io)?;
+    }
     Ok((stages, failed))
+}
+
+/// Add the runs of the part `runs` (and their walkers, in the part `peds`) to `summary`, row
+/// r in group `key(r)`; returns the rows and those not `ok`.
+fn summarise_part(
+    summary: &mut output::summary::SummaryBuilder,
+    runs: &Path,
+    peds: &Path,
+    key: impl Fn(usize) -> output::Row,
+) -> std::io::Result<(u64, u64)> {
+    let mut wanted = vec!["run_id", "status", "uk_na_limit"];
+    wanted.extend(summary.run_metrics().iter().map(String::as_str));
+    let t = output::read_parquet_columns(runs, Some(&wanted))?;
+    let mut wanted = vec!["run_id"];
+    wanted.extend(output::summary::PEDESTRIAN_METRICS);
+    let peds = output::read_parquet_columns(peds, Some(&wanted))?;
+    let (run_ids, ped_ids) = (t.column("run_id"), peds.column("run_id"));
+    let ped_metrics = output::summary::PEDESTRIAN_METRICS.map(|m| peds.column(m));
+    let run_metrics: Vec<_> = summary.run_metrics().iter().map(|m| t.column(m)).collect();
+    let (status, uk_na_limit) = (t.column("status"), t.column("uk_na_limit"));
+    let number = |c: Option<&[Option<output::Value>]>, r: usize| {
+        c.and_then(|c| c[r].as_ref())
+            .and_then(output::Value::as_f64)
+    };
+    let (mut p, mut failed) = (0, 0);
+    for r in 0..t.len() {
+        let ok = matches!(status.map(|c| &c[r]), Some(Some(output::Value::Str(s))) if s == "ok");
+        failed += u64::from(!ok);
+        let values = run_metrics.iter().map(|c| number(*c, r));
+        let limit = number(uk_na_limit, r);
+        summary.push(key(r), ok, values, limit);
+        let id = run_ids.map(|c| &c[r]);
+        while p < peds.len() && ped_ids.map(|c| &c[p]) == id {
+            summary.push_pedestrian(ped_metrics.map(|c| number(c, p)));
+            p += 1;
+        }
+    }
+    Ok((t.len() as u64, failed))
 }
 
 /// Each scenario's scheme and step for the manifest (what `validate` prints).
@@ -719,9 +819,8 @@ fn manifest_solvers(study: &Study) -> Vec<output::ManifestSolver> {
         .collect()
 }
 
-/// The summary group of run `index`: scenario, case and grid coordinates (samples pooled).
-fn group_key(study: &Study, index: u64) -> output::Row {
-    let plan = study.plan(index);
+/// The summary group of a run: scenario, case and grid coordinates (samples pooled).
+fn group_key(study: &Study, plan: &crate::study::RunPlan) -> output::Row {
     let sp = &study.plans[plan.scenario];
     let mut key: output::Row = vec![("scenario".into(), output::Value::Str(sp.name.clone()))];
     if let (Some(c), Some(cases)) = (plan.case, &study.cases) {
@@ -730,7 +829,7 @@ fn group_key(study: &Study, index: u64) -> output::Row {
             output::Value::Str(cases.labels[c].clone()),
         ));
     }
-    for (slot, cell) in study.inputs(&plan) {
+    for (slot, cell) in study.inputs(plan) {
         if sp.axes.contains(&slot) {
             key.push((study.slots[slot].path.clone(), cell_value(&cell)));
         }
@@ -905,14 +1004,19 @@ pub fn cli_run(
         }
     }
     let report = run_study(&study, opts)?;
+    // A calibration's candidates refused by their model are the method at work, not failures.
+    let rejected = match study.spec.calibrate {
+        Some(_) => format!("{} rejected by their model, ", report.rejected),
+        None => String::new(),
+    };
     outln!(
-        "{}: {} run(s) of {} solved in {:.2} s ({:.0} runs/s), {} failed → {}{}",
+        "{}: {} run(s) of {} solved in {:.2} s ({:.0} runs/s), {rejected}{} failed → {}{}",
         study.spec.study.value,
         report.solved,
         report.runs,
         report.wall_s,
         report.solved as f64 / report.wall_s.max(1e-9),
-        report.failed,
+        report.failed - report.rejected,
         report.dir.display(),
         if report.finalized {
             String::new()
@@ -936,7 +1040,7 @@ pub fn cli_run(
     if report.finalized {
         on_complete(&report.dir)?;
     }
-    let failed = match calibrate::run_errors(&study, &report, opts).map_err(|e| e.to_string())? {
+    let failed = match calibrate::run_errors(&study, &report).map_err(|e| e.to_string())? {
         Some(errors) => errors,
         None => report.failed,
     };
@@ -1000,7 +1104,7 @@ pub fn cli_check(paths: &[PathBuf], opts: &RunOptions) -> Result<u8, String> {
         if let Some(text) = calibrate::render(&study, &report.dir).map_err(|e| e.to_string())? {
             out!("{text}");
         }
-        let errors = calibrate::run_errors(&study, &report, opts).map_err(|e| e.to_string())?;
+        let errors = calibrate::run_errors(&study, &report).map_err(|e| e.to_string())?;
         missed += errors.map_or(0, |e| usize::from(e > 0));
         print_verdicts(&report.dir)?;
         if opts.verbose {

@@ -28,8 +28,9 @@ pub struct CalibrateSpec {
     /// The optimiser's settings (`method: nelder_mead`; defaults without it).
     #[serde(default)]
     pub nelder_mead: NelderMeadSpec,
-    /// Which optimiser evaluations the optimiser tables keep: `all` (default) or `best`
-    /// (each row's chosen one); `runs/` keeps every Monte Carlo candidate.
+    /// Which candidates the dataset keeps: `all` (default: every candidate in `runs/` and
+    /// `pedestrians/`, every optimiser evaluation in the optimiser tables) or `best` (only
+    /// each row's chosen candidate, in `runs/` and `pedestrians/`).
     #[serde(default)]
     pub keep: Keep,
     /// Which candidates count: `gait_valid` (default: Fig. 38's rule) or `ok` (any run
@@ -86,7 +87,7 @@ pub enum Keep {
     /// Every candidate (the cloud to plot).
     #[default]
     All,
-    /// Only each row's chosen candidate.
+    /// Only each row's chosen candidate (the disk of one run a row).
     Best,
 }
 

@@ -429,43 +429,44 @@ fn nelder_mead_refines_rows_and_is_independent_of_threads_and_shards() {
     );
 }
 
-/// `keep:` with the optimiser: `all` keeps every evaluation in `optimiser_runs.parquet` (and
-/// their walkers in `optimiser_pedestrians.parquet`), `best` only the evaluation each row
-/// chose; the Monte Carlo candidates stay in `runs/` either way.
+/// `keep: all` with the optimiser keeps every evaluation in `optimiser_runs.parquet` (and
+/// their walkers in `optimiser_pedestrians.parquet`) and every Monte Carlo candidate in
+/// `runs/`; `keep: best` does not change the search (`calibration_keep` checks what it keeps).
 #[test]
-fn keep_sets_the_optimiser_rows() {
+fn keep_all_holds_every_optimiser_evaluation() {
     let dir = scratch("keep");
     let nm = "samples: 6\n  method: nelder_mead\n  nelder_mead: { starts: 2, evaluations: 30 }\n";
-    let rows = |keep: &str| {
+    let calibrate = |keep: &str| {
         let text = SMALL.replace("samples: 6\n", &format!("{nm}  keep: {keep}\n"));
         let study = load(&text, &dir);
         let report = run_study(&study, &opts(&dir.join(keep), 2, Shard::default())).unwrap();
-        let t = read_parquet(&report.dir.join("calibration.parquet")).unwrap();
-        let runs = read_parquet(&report.dir.join("optimiser_runs.parquet")).unwrap();
-        let peds = read_parquet(&report.dir.join("optimiser_pedestrians.parquet")).unwrap();
-        let mc = stride::output::read_dataset(&report.dir.join("runs")).unwrap();
-        assert_eq!(mc.len(), 18, "keep: {keep}: every Monte Carlo candidate");
-        let ids = |t: &Table| -> Vec<String> {
-            (0..t.len())
-                .map(|i| format!("{:?}", t.column("run_id").unwrap()[i]))
-                .collect()
-        };
-        let chosen: Vec<String> = ids(&t)
-            .into_iter()
-            .filter(|id| ids(&runs).contains(id))
-            .collect();
-        let used: f64 = f64_col(&t, "optimiser_runs")
-            .iter()
-            .map(|o| o.unwrap())
-            .sum();
-        assert!(peds.len() <= runs.len(), "at most one walker a run");
-        (runs.len(), used as usize, chosen.len())
+        (
+            report.dir.clone(),
+            read_parquet(&report.dir.join("calibration.parquet")).unwrap(),
+        )
     };
-    let (all, used, chosen_all) = rows("all");
-    assert_eq!(all, used, "keep: all holds every evaluation");
-    let (best, used_best, chosen) = rows("best");
-    assert_eq!(used_best, used, "keep does not change the search");
-    assert_eq!(best, chosen, "keep: best holds only chosen evaluations");
-    assert_eq!(chosen, chosen_all);
-    assert!((1..=3).contains(&best), "{best}");
+    let (all, t) = calibrate("all");
+    let runs = read_parquet(&all.join("optimiser_runs.parquet")).unwrap();
+    let peds = read_parquet(&all.join("optimiser_pedestrians.parquet")).unwrap();
+    let mc = stride::output::read_dataset(&all.join("runs")).unwrap();
+    assert_eq!(mc.len(), 18, "every Monte Carlo candidate");
+    let used: f64 = f64_col(&t, "optimiser_runs")
+        .iter()
+        .map(|o| o.unwrap())
+        .sum();
+    assert!(used >= 1.0, "the optimiser ran");
+    assert_eq!(
+        runs.len(),
+        used as usize,
+        "keep: all holds every evaluation"
+    );
+    assert!(peds.len() <= runs.len(), "at most one walker a run");
+    let (_, t_best) = calibrate("best");
+    for name in t.names() {
+        assert_eq!(
+            t.column(name),
+            t_best.column(name),
+            "keep does not change {name}"
+        );
+    }
 }

@@ -14,6 +14,7 @@ mod bipedal_rigid;
 mod bipedal_surface;
 mod calibration;
 mod calibration_chain;
+mod calibration_keep;
 mod cli_errors;
 mod correlation;
 mod direction;
