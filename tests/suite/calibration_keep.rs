@@ -438,3 +438,66 @@ fn the_run_line_of_a_calibration_tells_rejected_from_failed() {
     let want = format!(", {refused} rejected by their model, 0 failed → ");
     assert!(first.contains(&want), "`{want}` in `{first}`");
 }
+
+/// Recorded series (`--series`): with `keep: best`, `series/` holds the chosen candidates'
+/// rows of `keep: all`'s `series/`, and no other run's.
+#[test]
+fn keep_best_keeps_the_chosen_candidates_series() {
+    let dir = scratch("series");
+    let run = |text: &str, name: &str| {
+        let mut o = opts(&dir.join(name), 2, Shard::default());
+        o.series = true;
+        run_study(&load(text, &dir, name), &o).unwrap().dir
+    };
+    let all = run(SMALL, "all");
+    let best = run(&with("  keep: best\n"), "best");
+    let ids = chosen(&all);
+    let series = read_dataset(&all.join("series")).unwrap();
+    let want: Vec<Row> = ids.iter().flat_map(|id| rows_of(&series, id)).collect();
+    assert!(!want.is_empty(), "the chosen runs recorded series");
+    let got = read_dataset(&best.join("series")).unwrap();
+    assert_eq!(got.len(), want.len());
+    assert!(rows(&got) == want, "the chosen runs' series of keep: all");
+    assert_eq!(
+        parquet_files(&best.join("series")),
+        ["part-000000000000.parquet"]
+    );
+}
+
+/// Finishing that stops half way (here the summary cannot be written: a folder holds the
+/// name of its temporary) leaves no manifest, so the folder does not read as complete, and
+/// keeps every candidate part: `--resume` then finishes it with the rows of one process.
+#[test]
+fn keep_best_interrupted_while_finishing_keeps_its_candidates() {
+    let dir = scratch("finish");
+    let study = load(&with("  keep: best\n"), &dir, "keep");
+    let expected = tables(
+        &run_study(&study, &opts(&dir.join("one"), 2, Shard::default()))
+            .unwrap()
+            .dir,
+    );
+    let out = dir.join("out");
+    let data = out.join("keep");
+    run_study(&study, &opts(&out, 2, Shard { index: 1, count: 2 })).unwrap();
+    let blocker = data.join(format!("summary.parquet.{}.tmp", std::process::id()));
+    std::fs::create_dir_all(&blocker).unwrap();
+    let last = opts(&out, 2, Shard { index: 0, count: 2 });
+    let err = run_study(&study, &last).unwrap_err();
+    assert!(err.contains("Is a directory"), "{err}");
+    assert!(!data.join("manifest.json").exists(), "not complete");
+    let candidates = parquet_files(&data.join(".stride/candidates"));
+    assert_eq!(
+        candidates.len(),
+        4,
+        "every candidate part is kept: {candidates:?}"
+    );
+    std::fs::remove_dir(&blocker).unwrap();
+    let resumed = RunOptions {
+        resume: true,
+        ..last
+    };
+    let r = run_study(&study, &resumed).unwrap();
+    assert!(r.finalized && r.solved == 0, "{r:?}");
+    assert!(tables(&data) == expected, "finished as one process");
+    assert!(parquet_files(&data.join(".stride/candidates")).is_empty());
+}
