@@ -471,11 +471,10 @@ fn keep_best_keeps_the_chosen_candidates_series() {
 fn keep_best_interrupted_while_finishing_keeps_its_candidates() {
     let dir = scratch("finish");
     let study = load(&with("  keep: best\n"), &dir, "keep");
-    let expected = tables(
-        &run_study(&study, &opts(&dir.join("one"), 2, Shard::default()))
-            .unwrap()
-            .dir,
-    );
+    let one = run_study(&study, &opts(&dir.join("one"), 2, Shard::default()))
+        .unwrap()
+        .dir;
+    let expected = tables(&one);
     let out = dir.join("out");
     let data = out.join("keep");
     run_study(&study, &opts(&out, 2, Shard { index: 1, count: 2 })).unwrap();
@@ -500,4 +499,18 @@ fn keep_best_interrupted_while_finishing_keeps_its_candidates() {
     assert!(r.finalized && r.solved == 0, "{r:?}");
     assert!(tables(&data) == expected, "finished as one process");
     assert!(parquet_files(&data.join(".stride/candidates")).is_empty());
+
+    // A damaged kept part: `--resume` solves every candidate again (none is kept).
+    let part = one.join("runs/part-000000000000.parquet");
+    let mut bytes = std::fs::read(&part).unwrap();
+    let at = bytes.len() / 2;
+    bytes[at] ^= 0x40;
+    std::fs::write(&part, bytes).unwrap();
+    let again = RunOptions {
+        resume: true,
+        ..opts(&dir.join("one"), 2, Shard::default())
+    };
+    let r = run_study(&study, &again).unwrap();
+    assert_eq!(r.solved, 24);
+    assert!(tables(&one) == expected, "solved again");
 }
