@@ -148,6 +148,8 @@ mod tests {
             exact_steps: 0,
             gait_events: 3,
             root_iterations: 12,
+            walker_steps: 20,
+            walker_ab4_steps: 11,
         };
         let mut sum = BTreeMap::new();
         add_footer_value(&footer_value(&c), &mut sum);
@@ -156,7 +158,7 @@ mod tests {
         for (name, n) in c.named() {
             assert_eq!(sum[name], 2 * n, "{name}");
         }
-        assert_eq!(sum.len(), 6);
+        assert_eq!(sum.len(), 8);
     }
 
     #[test]

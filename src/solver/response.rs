@@ -91,6 +91,11 @@ pub struct Counters {
     pub gait_events: u64,
     /// RK4 sub-steps spent locating gait events (regula falsi iterations).
     pub root_iterations: u64,
+    /// Bipedal walker-steps: each time step once per walker on the move.
+    pub walker_steps: u64,
+    /// Of [`Self::walker_steps`], those a walker took by Adams–Bashforth 4 (in a crowd, the
+    /// share that shows whether one walker's event sends the others back to RK4).
+    pub walker_ab4_steps: u64,
 }
 
 impl Counters {
@@ -102,10 +107,12 @@ impl Counters {
         self.exact_steps += other.exact_steps;
         self.gait_events += other.gait_events;
         self.root_iterations += other.root_iterations;
+        self.walker_steps += other.walker_steps;
+        self.walker_ab4_steps += other.walker_ab4_steps;
     }
 
     /// Each count with its name (the names of the manifest's `counters`).
-    pub fn named(&self) -> [(&'static str, u64); 6] {
+    pub fn named(&self) -> [(&'static str, u64); 8] {
         [
             ("steps", self.steps),
             ("rk4_steps", self.rk4_steps),
@@ -113,6 +120,8 @@ impl Counters {
             ("exact_steps", self.exact_steps),
             ("gait_events", self.gait_events),
             ("root_iterations", self.root_iterations),
+            ("walker_steps", self.walker_steps),
+            ("walker_ab4_steps", self.walker_ab4_steps),
         ]
     }
 }

@@ -10,6 +10,7 @@ mod bipedal_common;
 mod linear_support;
 
 mod bipedal_ab4;
+mod bipedal_crowd;
 mod bipedal_rigid;
 mod bipedal_surface;
 mod calibration;

@@ -83,6 +83,10 @@ pub(super) struct Stage<'a, S> {
     pub(super) trail: Option<&'a Trail<S>>,
 }
 
+/// The ground at the stages t + h/2 and t + h of an RK4 step: its frames and its modal states
+/// there (empty without modes).
+pub(super) type AtStages<'a, F> = ((F, F), [&'a [f64]; 2]);
+
 /// One pedestrian: parameters, feet and records.
 pub(super) struct Biped<S> {
     pub(super) p: BipedalParams,
@@ -310,28 +314,29 @@ impl<S> Biped<S> {
         }
     }
 
-    /// One RK4 step of length h from `s` with k1 given, on a ground without modes, with the
-    /// stage inputs `st`: the walker is then independent of the others and its stages stay in
-    /// registers. `frames` are the ground's frames at t + h/2 and t + h.
+    /// One RK4 step of length h from `s` with k1 given, with the stage inputs `st`, on a ground
+    /// whose modal state at t + h/2 and t + h is given (`modes`; empty without modes): the
+    /// walker is then independent of the others and its stages stay in registers. `frames`
+    /// are the ground's frames at t + h/2 and t + h.
     #[inline(always)]
     pub(super) fn rk4_uncoupled<Gr: Ground<Spot = S>>(
         &self,
         st: Stage<'_, S>,
         g: &Gr,
-        frames: (Gr::Frame, Gr::Frame),
+        (frames, modes): AtStages<'_, Gr::Frame>,
         s: &PedState,
         k1: &PedState,
         h: f64,
     ) -> PedState {
         let Stage { m, f_ctrl, trail } = st;
-        let f = |frame, y: PedState| {
-            let legs = self.legs_on(trail, g, frame, &[], &y);
+        let f = |frame, modes, y: PedState| {
+            let legs = self.legs_on(trail, g, frame, modes, &y);
             self.rate_as(m, &y, &legs, f_ctrl)
         };
         let half = 0.5 * h;
-        let k2 = f(frames.0, m.axpy(s, half, k1));
-        let k3 = f(frames.0, m.axpy(s, half, &k2));
-        let k4 = f(frames.1, m.axpy(s, h, &k3));
+        let k2 = f(frames.0, modes[0], m.axpy(s, half, k1));
+        let k3 = f(frames.0, modes[0], m.axpy(s, half, &k2));
+        let k4 = f(frames.1, modes[1], m.axpy(s, h, &k3));
         m.combine(s, h / 6.0, [k1, &k2, &k3, &k4])
     }
 

@@ -80,53 +80,68 @@ impl<Gr: Ground> Pass<'_, Gr> {
             let g0 = w
                 .event_value(g, self.frame, &y.peds[wi], &y.modes, None)
                 .unwrap_or(-1.0);
-            let tau = if g0 >= 0.0 {
-                0.0
-            } else {
-                let (mut lo, mut hi, mut glo, mut ghi) = (0.0, h, g0, g1);
-                let mut side = 0i8;
-                for _ in 0..40 {
-                    if hi - lo <= 1e-12 * dt {
-                        break;
-                    }
-                    let mid = (lo * ghi - hi * glo) / (ghi - glo);
-                    let mid = if mid > lo && mid < hi {
-                        mid
-                    } else {
-                        0.5 * (lo + hi)
-                    };
-                    iterations += 1;
-                    let frame = self.rk4(mid, s, trial);
-                    let gm = w
-                        .event_value(g, frame, &trial.peds[wi], &trial.modes, None)
-                        .unwrap_or(-1.0);
-                    if gm >= 0.0 {
-                        hi = mid;
-                        ghi = gm;
-                        if side == 1 {
-                            glo *= 0.5;
-                        }
-                        side = 1;
-                    } else {
-                        lo = mid;
-                        glo = gm;
-                        if side == -1 {
-                            ghi *= 0.5;
-                        }
-                        side = -1;
-                    }
-                    if ghi.abs() < 1e-13 {
-                        break;
-                    }
-                }
-                hi
-            };
+            let (tau, n) = locate(h, dt, g0, g1, |mid| {
+                let frame = self.rk4(mid, s, trial);
+                w.event_value(g, frame, &trial.peds[wi], &trial.modes, None)
+                    .unwrap_or(-1.0)
+            });
+            iterations += n;
             if first.is_none_or(|(best, _)| tau < best) {
                 first = Some((tau, wi));
             }
         }
         (first, iterations)
     }
+}
+
+/// Where in [0, h] an event function, g0 at the start and g1 ≥ 0 at h, reaches 0 (regula
+/// falsi, Illinois variant, to 1e-12 dt; 0 when g0 ≥ 0): `at(τ)` is its value after a
+/// sub-step of length τ. With the number of sub-steps taken.
+pub(super) fn locate(
+    h: f64,
+    dt: f64,
+    g0: f64,
+    g1: f64,
+    mut at: impl FnMut(f64) -> f64,
+) -> (f64, u64) {
+    if g0 >= 0.0 {
+        return (0.0, 0);
+    }
+    let (mut lo, mut hi, mut glo, mut ghi) = (0.0, h, g0, g1);
+    let mut side = 0i8;
+    let mut iterations = 0;
+    for _ in 0..40 {
+        if hi - lo <= 1e-12 * dt {
+            break;
+        }
+        let mid = (lo * ghi - hi * glo) / (ghi - glo);
+        let mid = if mid > lo && mid < hi {
+            mid
+        } else {
+            0.5 * (lo + hi)
+        };
+        iterations += 1;
+        let gm = at(mid);
+        if gm >= 0.0 {
+            hi = mid;
+            ghi = gm;
+            if side == 1 {
+                glo *= 0.5;
+            }
+            side = 1;
+        } else {
+            lo = mid;
+            glo = gm;
+            if side == -1 {
+                ghi *= 0.5;
+            }
+            side = -1;
+        }
+        if ghi.abs() < 1e-13 {
+            break;
+        }
+    }
+    (hi, iterations)
 }
 
 impl<Gr: Ground> Run<'_, Gr> {
@@ -138,64 +153,82 @@ impl<Gr: Ground> Run<'_, Gr> {
         }
     }
 
+    /// The event of walker `wi` at time t (frame `frame`), at the run's current state.
     pub(super) fn apply_event(&mut self, wi: usize, t: f64, frame: Gr::Frame) {
-        let g = &self.ground;
-        let w = &mut self.walkers[wi];
-        if w.trail.is_some() {
-            toe_off(w, wi, t, &mut self.events);
-            return;
-        }
-        let s = self.y.peds[wi];
-        let modes = &self.y.modes;
-        let x_new = w.foot_ahead(&s);
-        let spot = g.spot(x_new, w.direction);
-        let (y_new, _) = g.motion(frame, &spot, modes);
-        let (yl, _) = g.motion(frame, &w.lead.spot, modes);
-        let (x, z) = (s[0], s[1]);
-        let lt0 = norm(x - w.lead.x_m, z - yl);
-        let foot = match w.lead.foot {
-            Foot::Right => Foot::Left,
-            Foot::Left => Foot::Right,
-        };
-        let phase = g.phase_deg(t, frame, &spot, modes);
-        let old_lead = std::mem::replace(
-            &mut w.lead,
-            Contact {
-                x_m: x_new,
-                foot,
-                spot,
-            },
+        let at = (t, frame, &self.y.peds[wi], &self.y.modes[..]);
+        apply_event(
+            &self.ground,
+            &mut self.walkers[wi],
+            wi,
+            at,
+            &mut self.events,
         );
-        w.steps.push(StepRecord {
-            td_time_s: t,
-            td_com_x_m: x,
-            foot_x_m: x_new,
-            foot_y_m: y_new,
-            attack_angle_deg: (z - y_new).atan2(x_new - x).to_degrees(),
-            td_vertical_velocity_mps: s[3],
-            td_forward_velocity_mps: s[2],
-            step_length_m: x_new - old_lead.x_m,
-            surface_phase_deg: phase,
-            to_time_s: None,
-            max_leg_grf_n: 0.0,
-            min_axial_n: f64::INFINITY,
-        });
-        w.trail = Some(Trail {
-            contact: old_lead,
-            transition: DampingTransition::new(lt0, w.p.rest_length_m),
-        });
-        w.passed = false;
-        w.last_td_s = t;
-        self.events.push(GaitEvent {
-            pedestrian: wi,
-            kind: EventKind::TouchDown,
-            t_s: t,
+    }
+}
+
+/// The event of walker `w` (index `wi`) at (t, frame, its state, the modal state): toe-off in
+/// double support, else touch-down of the foot ahead (and toe-off with it when the trailing
+/// leg is already at its rest length).
+pub(super) fn apply_event<Gr: Ground>(
+    g: &Gr,
+    w: &mut Biped<Gr::Spot>,
+    wi: usize,
+    (t, frame, s, modes): (f64, Gr::Frame, &PedState, &[f64]),
+    events: &mut Vec<GaitEvent>,
+) {
+    if w.trail.is_some() {
+        toe_off(w, wi, t, events);
+        return;
+    }
+    let s = *s;
+    let x_new = w.foot_ahead(&s);
+    let spot = g.spot(x_new, w.direction);
+    let (y_new, _) = g.motion(frame, &spot, modes);
+    let (yl, _) = g.motion(frame, &w.lead.spot, modes);
+    let (x, z) = (s[0], s[1]);
+    let lt0 = norm(x - w.lead.x_m, z - yl);
+    let foot = match w.lead.foot {
+        Foot::Right => Foot::Left,
+        Foot::Left => Foot::Right,
+    };
+    let phase = g.phase_deg(t, frame, &spot, modes);
+    let old_lead = std::mem::replace(
+        &mut w.lead,
+        Contact {
+            x_m: x_new,
             foot,
-            foot_x_m: x_new,
-        });
-        if lt0 >= w.p.rest_length_m {
-            toe_off(w, wi, t, &mut self.events);
-        }
+            spot,
+        },
+    );
+    w.steps.push(StepRecord {
+        td_time_s: t,
+        td_com_x_m: x,
+        foot_x_m: x_new,
+        foot_y_m: y_new,
+        attack_angle_deg: (z - y_new).atan2(x_new - x).to_degrees(),
+        td_vertical_velocity_mps: s[3],
+        td_forward_velocity_mps: s[2],
+        step_length_m: x_new - old_lead.x_m,
+        surface_phase_deg: phase,
+        to_time_s: None,
+        max_leg_grf_n: 0.0,
+        min_axial_n: f64::INFINITY,
+    });
+    w.trail = Some(Trail {
+        contact: old_lead,
+        transition: DampingTransition::new(lt0, w.p.rest_length_m),
+    });
+    w.passed = false;
+    w.last_td_s = t;
+    events.push(GaitEvent {
+        pedestrian: wi,
+        kind: EventKind::TouchDown,
+        t_s: t,
+        foot,
+        foot_x_m: x_new,
+    });
+    if lt0 >= w.p.rest_length_m {
+        toe_off(w, wi, t, events);
     }
 }
 

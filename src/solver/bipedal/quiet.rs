@@ -151,7 +151,7 @@ fn quiet_loop<Gr: Ground, const TWO: bool, const AB4: bool>(
             w.with_control(m, &s, m.ab4(&s, &b, [&now, p0, p1, p2]), f_ctrl, dt)
         } else {
             let st = Stage { m, f_ctrl, trail };
-            w.rk4_uncoupled(st, g, (mid, end), &s, &k1, dt)
+            w.rk4_uncoupled(st, g, ((mid, end), [&[], &[]]), &s, &k1, dt)
         };
         let mut legs = legs_at(end, &next);
         if w.event_value(g, end, &next, &[], Some(&legs))
@@ -222,7 +222,7 @@ impl<Gr: Ground> Run<'_, Gr> {
             past: ms.map_or([[0.0; PED_DOFS]; 3], |ms| {
                 ms.past.each_ref().map(|p| p.peds[0])
             }),
-            filled: ms.map_or(0, |ms| ms.filled),
+            filled: ms.map_or(0, |ms| ms.filled[0]),
             max_grf,
             min_axial,
         };
@@ -242,10 +242,13 @@ impl<Gr: Ground> Run<'_, Gr> {
                 (false, true) => quiet_run::<Gr, false, true>(g, w, &mut grf, &mut q, run),
                 (false, false) => quiet_run::<Gr, false, false>(g, w, &mut grf, &mut q, run),
             };
+            // Counted here, off the loop: its first 3 − `filled` steps are RK4, the rest AB4.
+            let taken = (q.n - n0) as u64;
+            self.counters.walker_steps += taken;
             if run.ab4.is_some() {
-                // Counted here, off the loop: its first 3 − `filled` steps are RK4, the rest AB4.
-                let taken = (q.n - n0) as u64;
-                self.counters.ab4_steps += taken.saturating_sub(3 - filled0 as u64);
+                let ab4 = taken.saturating_sub(3 - filled0 as u64);
+                self.counters.ab4_steps += ab4;
+                self.counters.walker_ab4_steps += ab4;
             }
             if stop == QuietStop::Pending {
                 break Resume::Step;
@@ -272,9 +275,9 @@ impl<Gr: Ground> Run<'_, Gr> {
             for (p, qp) in ms.past.iter_mut().zip(q.past) {
                 p.peds[0] = qp;
             }
-            ms.filled = q.filled;
+            ms.filled[0] = q.filled;
             if resume == Resume::Top {
-                ms.restart();
+                ms.restart_walker(0);
             }
         }
         if resume == Resume::Top {

@@ -131,12 +131,16 @@ impl<'s, Gr: Ground> Run<'s, Gr> {
                 },
                 trial: buf(),
                 next: buf(),
+                on_ab4: vec![false; np],
+                event: vec![false; np],
+                path: Default::default(),
             },
             multistep: (settings.integrator == GaitIntegrator::Ab4).then(|| Multistep {
                 weights: ab4_weights(dt),
                 now: buf(),
                 past: [buf(), buf(), buf()],
-                filled: 0,
+                modes_filled: if nm == 0 { 3 } else { 0 },
+                filled: vec![0; np],
             }),
         }
     }
@@ -149,7 +153,11 @@ impl<'s, Gr: Ground> Run<'s, Gr> {
                 continue;
             }
             if let Some(ms) = &mut self.multistep {
-                ms.restart();
+                if g.n_modes() == 0 {
+                    ms.restart_walker(wi);
+                } else {
+                    ms.restart();
+                }
             }
             let st = w.start;
             let lp = w.p.rest_length_m;
@@ -230,19 +238,26 @@ impl<'s, Gr: Ground> Run<'s, Gr> {
     }
 
     /// Fall, backwards, stall and exit checks after a step; the end time is set once every
-    /// walker is done.
+    /// walker is done. A walker that changes starts a new AB4 stretch; one that stops on a
+    /// structure takes its load off at once, and restarts everything.
     pub(super) fn check_walkers(&mut self) {
         let length = self.ground.length_m();
+        let modes = self.ground.n_modes() > 0;
         let mut changed = false;
-        for (w, s) in self.walkers.iter_mut().zip(&self.y.peds) {
-            if w.active {
-                changed |= w.check(&self.ground, self.frame, s, &self.y.modes, self.t, length);
+        for (wi, (w, s)) in self.walkers.iter_mut().zip(&self.y.peds).enumerate() {
+            if !(w.active && w.check(&self.ground, self.frame, s, &self.y.modes, self.t, length)) {
+                continue;
+            }
+            changed = true;
+            if let Some(ms) = &mut self.multistep {
+                if modes && !w.active {
+                    ms.restart();
+                } else {
+                    ms.restart_walker(wi);
+                }
             }
         }
         if changed {
-            if let Some(ms) = &mut self.multistep {
-                ms.restart();
-            }
             self.end_if_all_done();
         }
     }

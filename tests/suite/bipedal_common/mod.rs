@@ -1,9 +1,13 @@
 //! Shared helpers for the bipedal integration tests: reference tables and parameter sets.
 
+mod crowd;
+
+pub use crowd::*;
+
 use std::collections::HashMap;
 use stride::pedestrian::bipedal::{BipedalParams, Dof, Energy, FootPlacement};
 use stride::solver::bipedal::{BipedalPedestrian, InitialConditions};
-use stride::structure::{Direction, Mode, ModeShape, ResponsePoint, ShapeExpr, Structure, Surface};
+use stride::structure::Direction;
 
 /// Path of a published table in the repository (`data/thesis/`, see its README).
 pub fn reference(name: &str) -> String {
@@ -68,23 +72,6 @@ pub fn label(row: &HashMap<String, String>) -> String {
     format!("{} {}", row["walking_scenario"], row["crossing"])
 }
 
-/// Table 42 set 3 (80 kg, L_p 1.17 m, k_leg 15.6 kN/m, ξ 3 %, d_s 0.68 m, v 1.06 m/s), starting from the Ruiz 2022 θ0 and ż0 (h = 1.75 m, v = 1.06 m/s).
-pub fn table42_set3(foot_placement: FootPlacement) -> BipedalParams {
-    BipedalParams {
-        mass_kg: 80.0,
-        dof: Dof::One,
-        rest_length_m: 1.17,
-        leg_stiffness_n_per_m: 15_600.0,
-        damping_ratio: 0.03,
-        attack_angle_deg: 71.51,
-        vertical_velocity_mps: -0.188,
-        forward_velocity_mps: 1.06,
-        step_length_m: 0.68,
-        energy: Energy::Initial,
-        foot_placement,
-    }
-}
-
 /// One pedestrian whose first touch-down is at x = 0, t = 0.
 pub fn at_origin(params: BipedalParams, initial: InitialConditions) -> BipedalPedestrian {
     BipedalPedestrian {
@@ -111,23 +98,4 @@ pub fn table40_set1(foot_placement: FootPlacement) -> BipedalParams {
         energy: Energy::Initial,
         foot_placement,
     }
-}
-
-/// Aberfeldy first mode (Table 18), shape Eq. 44, response at mid-span (31.5 m).
-pub fn aberfeldy() -> Surface {
-    let shape =
-        ShapeExpr::parse("0.11867 - 1845.64/(4*pi*(x-31.881)^2 + 513.413*pi)").expect("Eq. 44");
-    Surface::Modal(Structure {
-        length_m: 63.0,
-        modes: vec![Mode {
-            mass_kg: 2547.0,
-            frequency_hz: 1.59,
-            damping_ratio: 0.0084,
-            shape: ModeShape::Expr(shape),
-        }],
-        points: vec![ResponsePoint {
-            name: "midspan".to_string(),
-            x_m: 31.5,
-        }],
-    })
 }
