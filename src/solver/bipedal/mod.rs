@@ -56,8 +56,9 @@ pub enum GaitIntegrator {
     #[default]
     Rk4,
     /// Adams–Bashforth 4 between events, one evaluation a step from the rates of the last four
-    /// samples. A step that holds an event, and the three steps after a start or an event
-    /// (whose rates are not yet on one smooth stretch), are RK4 steps. The held BM2 control
+    /// samples. A walker's step that holds its event, and its three steps after its start or an
+    /// event (whose rates are not yet on one smooth stretch), are RK4 steps of that walker; the
+    /// other walkers and the modes keep their histories (`step.rs`). The held BM2 control
     /// force enters each step's ẋ exactly (Δẋ = a h). Stable for ω·dt below ≈ 0.43
     /// on an undamped leg or mode (≈ 0.375 at 30 % damping), against ≈ 2.8 for RK4: ample at
     /// the tables' dt ≤ 1e-3 s, where the legs have ω·dt ≈ 0.02–0.03. A run beyond

@@ -242,10 +242,10 @@ impl<Gr: Ground> Run<'_, Gr> {
                 (false, true) => quiet_run::<Gr, false, true>(g, w, &mut grf, &mut q, run),
                 (false, false) => quiet_run::<Gr, false, false>(g, w, &mut grf, &mut q, run),
             };
-            // Counted here, off the loop: its first 3 − `filled` steps are RK4, the rest AB4.
             let taken = (q.n - n0) as u64;
             self.counters.walker_steps += taken;
             if run.ab4.is_some() {
+                // Counted here, off the loop: its first 3 − `filled` steps are RK4, the rest AB4.
                 let ab4 = taken.saturating_sub(3 - filled0 as u64);
                 self.counters.ab4_steps += ab4;
                 self.counters.walker_ab4_steps += ab4;

@@ -160,15 +160,12 @@ struct Alone<'a, Gr: Ground> {
 }
 
 impl<Gr: Ground> Alone<'_, Gr> {
-    /// One RK4 sub-step of `w`, length h from state `s` with rate `k1` at (t, frame): the
-    /// frame at t + h and the state there (the modal states of its stages into `mid`, `end`).
-    #[allow(clippy::too_many_arguments)]
+    /// One RK4 sub-step of `w`, length h from (t, frame, state s, rate k1): the frame at
+    /// t + h and the state there (the modal states of its stages into `mid`, `end`).
     fn sub(
         &self,
         w: &Biped<Gr::Spot>,
-        (t, frame): (f64, Gr::Frame),
-        s: &PedState,
-        k1: &PedState,
+        (t, frame, s, k1): (f64, Gr::Frame, &PedState, &PedState),
         h: f64,
         mid: &mut Vec<f64>,
         end: &mut Vec<f64>,
@@ -198,7 +195,7 @@ impl<Gr: Ground> Alone<'_, Gr> {
         let (mut had_event, mut iterations) = (false, 0);
         self.path.at(0.0, at_t);
         for _ in 0..=MAX_EVENTS_PER_STEP {
-            let (f1, next) = self.sub(w, (t, frame), s, &k1, rem, mid, end);
+            let (f1, next) = self.sub(w, (t, frame, s, &k1), rem, mid, end);
             let g1 = match w.event_value(g, f1, &next, end, None) {
                 Some(v) if v >= 0.0 || v.is_nan() => v,
                 _ => {
@@ -208,12 +205,12 @@ impl<Gr: Ground> Alone<'_, Gr> {
             };
             let g0 = w.event_value(g, frame, s, at_t, None).unwrap_or(-1.0);
             let (tau, n) = locate(rem, dt, g0, g1, |h| {
-                let (f, y) = self.sub(w, (t, frame), s, &k1, h, mid, end);
+                let (f, y) = self.sub(w, (t, frame, s, &k1), h, mid, end);
                 w.event_value(g, f, &y, end, None).unwrap_or(-1.0)
             });
             iterations += n;
             if tau > 0.0 {
-                (frame, *s) = self.sub(w, (t, frame), s, &k1, tau, mid, end);
+                (frame, *s) = self.sub(w, (t, frame, s, &k1), tau, mid, end);
             }
             t += tau;
             rem = self.t_end - t;
