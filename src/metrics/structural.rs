@@ -1,6 +1,9 @@
 //! Structural response metrics per response point: peak and RMS acceleration while pedestrians
 //! are on the structure, the largest 1-s running RMS, the Sétra/HiVoSS comfort class (Table 6)
 //! and the UK NA acceleration limit (Eq. 2, Tables 7–9).
+//!
+//! The peak is read between samples ([`interpolated_peak`]), so it does not depend on where
+//! the samples fall and a larger step keeps it (docs/models.md "Default step").
 
 use crate::solver::response::Response;
 use std::ops::Range;
@@ -96,7 +99,7 @@ pub fn point_metrics(
             continue;
         }
         let squares: Vec<f64> = samples.iter().map(|a| a * a).collect();
-        peak = samples.iter().fold(peak, |m, a| m.max(a.abs()));
+        peak = peak.max(interpolated_peak(samples));
         sum_sq += squares.iter().sum::<f64>();
         count += samples.len();
         let w = span.min(squares.len());
@@ -117,6 +120,31 @@ pub fn point_metrics(
         a_rms_1s_max_mps2: rms_1s,
         comfort: ComfortClass::from_peak(peak),
     })
+}
+
+/// Largest |a| of a history sampled at a constant step, read between the samples: through
+/// each sampled extremum of |a| and its two neighbours goes a parabola, whose vertex is the
+/// peak there. For a sinusoid at ω sampled every h it misses at most
+/// 1 − c − c (1 − c²)/2 with c = cos(ω h/2), ≈ 3 (ω h)⁴/128 (the largest sample alone misses
+/// up to 1 − c ≈ (ω h)²/8); docs/models.md "Default step" derives both. The end samples count
+/// as they are. The parabola assumes a smooth history: at the edge of a jump (0, J, J) it reads
+/// a crest J/8 above the samples; the solvers' accelerations have no such jumps inside a run
+/// unless a mode shape is non-zero where a pedestrian steps on.
+pub fn interpolated_peak(samples: &[f64]) -> f64 {
+    let mut peak = samples.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
+    for w in samples.windows(3) {
+        // In the sign of the middle sample, an extremum of |a| is a maximum of s·a.
+        let s = if w[1] < 0.0 { -1.0 } else { 1.0 };
+        let (left, middle, right) = (s * w[0], s * w[1], s * w[2]);
+        let curvature = left - 2.0 * middle + right;
+        if middle >= left && middle >= right && curvature < 0.0 {
+            // Vertex of the parabola: middle + b²/(4|c|), b = (right − left)/2, c = curvature/2;
+            // it lies within half a step of the middle sample, so it adds at most |c|/4.
+            let slope = right - left;
+            peak = peak.max(middle - slope * slope / (8.0 * curvature));
+        }
+    }
+    peak
 }
 
 /// [`point_metrics`] of every response point of a solve (either solver), in point order.
@@ -341,10 +369,56 @@ mod tests {
             }],
         )
         .unwrap();
-        assert_eq!(m.a_max_mps2, 3.0);
+        // The burst's jumps (0, 3, 3) are read as crests between samples (interpolated_peak).
+        assert_eq!(m.a_max_mps2, 3.375);
         assert!((m.a_rms_1s_max_mps2 - 3.0).abs() < 1e-12);
         assert!((m.a_rms_mps2 - (9.0_f64 / 8.0).sqrt()).abs() < 1e-12);
         assert_eq!(m.comfort, ComfortClass::Cl4);
+    }
+
+    /// A sinusoid at ω sampled every h, its crest anywhere from on a sample to halfway
+    /// between two: the peak never overshoots, misses at most 1 − c − c (1 − c²)/2
+    /// (c = cos(ω h/2)), which is below 3 (ω h)⁴/128 and reached halfway, where the largest
+    /// sample alone misses 1 − c ≈ (ω h)²/8.
+    #[test]
+    fn interpolated_peak_of_a_sinusoid_misses_at_most_the_fourth_order_bound() {
+        let dt = 1e-3;
+        for wh in [0.05_f64, 0.1, 0.2, 0.4, 0.8] {
+            let c = (0.5 * wh).cos();
+            let bound = 1.0 - c - c * (1.0 - c * c) / 2.0;
+            assert!(bound <= 3.0 * wh.powi(4) / 128.0, "ω h {wh}");
+            let mut worst = 0.0_f64;
+            for k in 0..=50 {
+                // Crest at sample 2 + k/100: five samples hold one crest of |a| only.
+                let offset = f64::from(k) / 100.0;
+                let samples: Vec<f64> = (0..5)
+                    .map(|n| 2.0 * (wh * (f64::from(n) - 2.0 - offset)).cos())
+                    .collect();
+                let peak = point_metrics(&samples, dt, &[Range { start: 0, end: 5 }])
+                    .unwrap()
+                    .a_max_mps2;
+                let miss = 1.0 - peak / 2.0;
+                assert!(
+                    (-1e-15..=bound + 1e-15).contains(&miss),
+                    "ω h {wh}, crest offset {offset}: missed {miss:e}, bound {bound:e}"
+                );
+                worst = worst.max(miss);
+            }
+            assert!(
+                (worst / bound - 1.0).abs() < 1e-6,
+                "ω h {wh}: worst {worst:e}"
+            );
+            // The same crest seen upside down, and the samples alone off by (ω h)²/8.
+            let halfway: Vec<f64> = (0..5)
+                .map(|n| -2.0 * (wh * (f64::from(n) - 2.5)).cos())
+                .collect();
+            let peak = point_metrics(&halfway, dt, &[Range { start: 0, end: 5 }])
+                .unwrap()
+                .a_max_mps2;
+            assert!((1.0 - peak / 2.0 - bound).abs() < 1e-12, "ω h {wh}");
+            let sampled = halfway.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
+            assert!((1.0 - sampled / 2.0 - (1.0 - c)).abs() < 1e-12);
+        }
     }
 
     #[test]
