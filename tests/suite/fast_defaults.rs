@@ -31,24 +31,25 @@ fn validate(text: &str) -> (i32, String) {
 fn validate_prints_the_default_scheme_and_step() {
     let (code, out) = validate(&BASE.replace("solver: { dt: 0.001 }\n", ""));
     assert_eq!(code, 0, "{out}");
-    // 2 Hz mode, one harmonic at 2 Hz, MF: the sampling term allows 5 ms at 0.1 % (10 ms: 0.19 %).
+    // 2 Hz mode, one harmonic at 2 Hz, MF: the interpolated peak's 3 (ω h)⁴/128 is 0.0006 %
+    // at 10 ms, the largest default step (the samples alone would have allowed 5 ms).
     assert!(
-        out.contains("solver (run 0): exact_quadratic, dt 0.005 s (default rule;"),
+        out.contains("solver (run 0): exact_quadratic, dt 0.01 s (default rule;"),
         "{out}"
     );
 }
 
 #[test]
 fn a_user_step_beyond_the_rule_warns_with_its_error() {
-    let (code, out) = validate(&BASE.replace("dt: 0.001", "dt: 0.02"));
+    let (code, out) = validate(&BASE.replace("dt: 0.001", "dt: 0.05"));
     assert_eq!(code, 0, "a large dt is no longer refused: {out}");
     assert!(
-        out.contains("warning: solver.dt: dt = 0.02 s is beyond the default rule"),
+        out.contains("warning: solver.dt: dt = 0.05 s is beyond the default rule"),
         "{out}"
     );
-    // 0.99 (1 − cos(ω h/2)) at 2 Hz, 20 ms: 0.78 %.
-    assert!(out.contains("off by up to 0.78 %"), "{out}");
-    assert!(out.contains("dt ≤ 0.005 s holds it"), "{out}");
+    // 3 (ω h)⁴/128 + (ω h)⁴/2880 at 2 Hz, 50 ms (ω h = 0.63): 0.37 %.
+    assert!(out.contains("off by up to 0.37 %"), "{out}");
+    assert!(out.contains("dt ≤ 0.01 s holds it"), "{out}");
 }
 
 /// The first `runs` runs of every MF/SMD scenario of `path`: the default choice against RK4
@@ -141,6 +142,48 @@ fn default_step_holds_the_tolerance_on_every_shipped_study() {
     assert!(checked >= 20, "only {checked} runs checked");
 }
 
+/// `stride validate` on the shipped study `name` with its `solver:` line removed: the default
+/// step of each scenario's first run, in scenario order.
+fn shipped_default_steps(name: &str) -> Vec<f64> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("studies/{name}.yaml"));
+    let text: String = std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with("solver:"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let (code, out) = validate(&text);
+    assert_eq!(code, 0, "{out}");
+    out.lines()
+        .filter_map(|l| {
+            l.split_once(": exact_quadratic, dt ")?
+                .1
+                .split_once(" s (default rule;")
+        })
+        .map(|(dt, _)| dt.parse().unwrap())
+        .collect()
+}
+
+/// With the peak read between samples, the step follows the schemes' own errors, each at its
+/// own frequency: MF runs reach the 10 ms cap, SMD runs are held by the coupling at their body
+/// or highest mode. Before, reading the peak from the samples held Aberfeldy MF to 5 ms, its
+/// SMD runs to 2.5–4 ms and the crowd footbridge to 1.25 ms.
+#[test]
+fn shipped_studies_get_larger_default_steps() {
+    // MF (1.59 Hz), then the Gomez, Shahabpoor, Jiménez-Alonso, Silva and Toso bodies.
+    let mut aberfeldy = vec![0.01];
+    aberfeldy.extend([0.005; 12]);
+    assert_eq!(shipped_default_steps("aberfeldy-table25"), aberfeldy);
+    assert_eq!(shipped_default_steps("zlotnicka-group"), [0.01, 0.005]);
+    // MF: the interpolated peak at the 7.6 Hz mode and the load at 4 harmonics; SMD: the
+    // coupling at the 7.6 Hz mode.
+    assert_eq!(
+        shipped_default_steps("crowd-stream-montecarlo"),
+        [0.005, 0.002]
+    );
+    assert_eq!(shipped_default_steps("two-way-stream"), [0.005, 0.005]);
+}
+
 /// The bipedal default, AB4 at 1 ms, against RK4 at 0.1 ms on the shipped coupled walks
 /// (BM1 on Aberfeldy, both foot placements): structure peak and RMS within 0.1 %.
 #[test]
@@ -195,7 +238,7 @@ fn bipedal_default_holds_the_tolerance_on_the_shipped_walks() {
 fn run_at_a_step_beyond_the_rule_solves_and_warns() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("s.yaml");
-    std::fs::write(&path, BASE.replace("dt: 0.001", "dt: 0.02")).unwrap();
+    std::fs::write(&path, BASE.replace("dt: 0.001", "dt: 0.05")).unwrap();
     let out_dir = dir.path().join("out");
     let o = crate::runner::stride(
         &[
@@ -209,7 +252,7 @@ fn run_at_a_step_beyond_the_rule_solves_and_warns() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{stderr}");
     assert!(
-        stderr.contains("scenario `cross`: solver.dt: dt = 0.02 s is beyond the default rule"),
+        stderr.contains("scenario `cross`: solver.dt: dt = 0.05 s is beyond the default rule"),
         "{stderr}"
     );
 }
