@@ -53,7 +53,7 @@ fn a_user_step_beyond_the_rule_warns_with_its_error() {
 }
 
 /// The first `runs` runs of every MF/SMD scenario of `path`: the default choice against RK4
-/// at a tenth of its step, peak and RMS at every point within the tolerance.
+/// at a tenth of its step, peak, RMS and 1-s running RMS at every point within the tolerance.
 fn default_holds_tolerance(path: &Path, runs: u64) -> usize {
     let text = std::fs::read_to_string(path).unwrap();
     let text: String = text
@@ -105,8 +105,9 @@ fn default_holds_tolerance(path: &Path, runs: u64) -> usize {
             for (o, f) in ours.iter().zip(&fine) {
                 let peak = o.a_max_mps2 / f.a_max_mps2 - 1.0;
                 let rms = o.a_rms_mps2 / f.a_rms_mps2 - 1.0;
+                let rms_1s = o.a_rms_1s_max_mps2 / f.a_rms_1s_max_mps2 - 1.0;
                 eprintln!(
-                    "{} {} run {index}: dt {} s, peak {peak:+.2e}, rms {rms:+.2e} (expected ≤ {:.2e})",
+                    "{} {} run {index}: dt {} s, peak {peak:+.2e}, rms {rms:+.2e}, 1-s rms {rms_1s:+.2e} (expected ≤ {:.2e})",
                     path.display(),
                     sp.name,
                     choice.dt_s,
@@ -118,6 +119,11 @@ fn default_holds_tolerance(path: &Path, runs: u64) -> usize {
                     sp.name
                 );
                 assert!(rms.abs() <= 1e-3, "{} run {index}: rms {rms:+.2e}", sp.name);
+                assert!(
+                    rms_1s.abs() <= 1e-3,
+                    "{} run {index}: 1-s rms {rms_1s:+.2e}",
+                    sp.name
+                );
             }
             checked += 1;
         }
