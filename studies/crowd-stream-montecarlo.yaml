@@ -12,12 +12,6 @@ description: >
   p_exceed_2_5) and the UK NA limit of Eq. 2 (p_exceed_uk_na). `expect:` asserts the MF
   crowds' 95th percentile against the Sétra equivalent crowd (Eq. 7) of the same deck.
 seed: 20261213
-# Pinned: for these crowds of up to a few hundred walkers the default rule's step (1.25 ms,
-# bounded by reading the peak from samples) costs more than RK4 at 2 ms, because the walkers'
-# load, not the integration, is the work of a step: 409 s with the defaults against 218 s with
-# this line, whole study on 2 cores (docs/performance.md). RK4 at 2 ms is within 0.2 % of the
-# default's peaks; `stride run` says so in its warning.
-solver: { integrator: rk4, dt: 0.002 }
 
 structures:
   footbridge:
