@@ -82,9 +82,6 @@ fn bm1_rigid_20s(c: &mut Criterion) {
     }
 }
 
-/// Both schemes alternated 15 times in this process, best of each (the least disturbed by other
-/// load on a shared machine): the ratios of the report are measured in one run. Written to
-/// `target/stride-bench-gait.md`.
 /// Walkers in the crowd case.
 const CROWD: usize = 50;
 
@@ -172,6 +169,9 @@ fn crowd_report() -> String {
     text
 }
 
+/// Both schemes alternated 15 times in this process, best of each (the least disturbed by other
+/// load on a shared machine): the ratios of the report are measured in one run. Written to
+/// `target/stride-bench-gait.md`.
 fn report() {
     let ped = walker();
     let mut best = [f64::INFINITY; 2];

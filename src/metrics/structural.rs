@@ -129,7 +129,8 @@ pub fn point_metrics(
 /// up to 1 − c ≈ (ω h)²/8); docs/models.md "Default step" derives both. The end samples count
 /// as they are. The parabola assumes a smooth history: at the edge of a jump (0, J, J) it reads
 /// a crest J/8 above the samples; the solvers' accelerations have no such jumps inside a run
-/// unless a mode shape is non-zero where a pedestrian steps on.
+/// unless a mode shape is non-zero where a pedestrian steps on, or a bipedal walker enters or
+/// falls on a structure.
 pub fn interpolated_peak(samples: &[f64]) -> f64 {
     let mut peak = samples.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
     for w in samples.windows(3) {

@@ -247,6 +247,25 @@ fn restore_interrupted_swap(dir: &Path) -> Result<(), String> {
     Ok(())
 }
 
+/// Remove the tables a finish writes from the chunks (manifest, summary, verdicts,
+/// calibration and optimiser tables): they describe chunks that are about to change.
+fn remove_stale_outputs(dir: &Path) -> std::io::Result<()> {
+    for f in [
+        "manifest.json",
+        "summary.parquet",
+        verdicts::FILE,
+        calibrate::FILE,
+        calibrate::OPTIMISER_RUNS,
+        calibrate::OPTIMISER_PEDESTRIANS,
+    ] {
+        match std::fs::remove_file(dir.join(f)) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 /// Solve the chunks of `range` that `dir` does not hold verified (all of them without
 /// `--resume`), commit each, and finalize when the whole study is there.
 fn solve_into(
@@ -258,11 +277,25 @@ fn solve_into(
     let start = Instant::now();
     if opts.resume && keep::finished(study, dir) {
         match keep::verify_finished(dir) {
-            Ok(()) => return Ok(finished_report(study, dir, range, start)),
-            Err(why) => tracing::warn!(
-                "{}: solving every candidate of this slice again (keep: best kept none): {why}",
-                dir.display()
-            ),
+            Ok(()) => {
+                // A finish cut short after its manifest left its candidates: they may go now.
+                let _finalizing = keep::lock_finalize(dir)?;
+                keep::drop_candidates(&keep::parts_dir(study, dir))
+                    .map_err(|e| format!("cannot write outputs in {}: {e}", dir.display()))?;
+                return Ok(finished_report(study, dir, range, start));
+            }
+            Err(why) => {
+                tracing::warn!(
+                    "{}: picking the chosen rows again, from the candidates still held or by \
+                     solving them again: {why}",
+                    dir.display()
+                );
+                // Not finished any more: the candidates' chunks decide what is solved, and
+                // finalize picks the rows again from them.
+                let _finalizing = keep::lock_finalize(dir)?;
+                remove_stale_outputs(dir)
+                    .map_err(|e| format!("cannot write outputs in {}: {e}", dir.display()))?;
+            }
         }
     }
     let io = |e: std::io::Error| format!("cannot write outputs in {}: {e}", dir.display());
@@ -326,20 +359,12 @@ fn solve_into(
     }
     let todo: u64 = chunks.iter().map(|(a, b)| b - a).sum();
     if todo > 0 {
-        // The summary and manifest describe the chunks as they were: stale from now on.
-        for f in [
-            "manifest.json",
-            "summary.parquet",
-            verdicts::FILE,
-            calibrate::FILE,
-            calibrate::OPTIMISER_RUNS,
-            calibrate::OPTIMISER_PEDESTRIANS,
-        ] {
-            match std::fs::remove_file(dir.join(f)) {
-                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(e)),
-                _ => {}
-            }
-        }
+        // The summary and manifest describe the chunks as they were: stale from now on. A
+        // shard finishing a `keep: best` study meanwhile reads the chosen tables: wait for it.
+        let _finalizing = keep::keeps_best(study)
+            .then(|| keep::lock_finalize(dir))
+            .transpose()?;
+        remove_stale_outputs(dir).map_err(io)?;
         if keep::keeps_best(study) {
             // The chosen rows of the stale calibration.
             keep::clear_tables(dir).map_err(io)?;
@@ -605,6 +630,8 @@ pub fn finalize(
     if keep::finished(study, dir) {
         // Finalized by another shard meanwhile, or merged again: its candidates are gone.
         keep::verify_finished(dir).map_err(|why| format!("{}/{why}\n{resume}", dir.display()))?;
+        // A finish cut short after its manifest left its candidates: they may go now.
+        keep::drop_candidates(&parts).map_err(io)?;
         let failed = dataset::readable(&parts).iter().map(|c| c.failed).sum();
         return Ok((stages, failed));
     }

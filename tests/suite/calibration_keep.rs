@@ -514,3 +514,71 @@ fn keep_best_interrupted_while_finishing_keeps_its_candidates() {
     assert_eq!(r.solved, 24);
     assert!(tables(&one) == expected, "solved again");
 }
+
+/// Copy `from`'s files and table folders (not `.stride/`) into `to`.
+fn copy_finished(from: &Path, to: &Path) {
+    for entry in std::fs::read_dir(from).unwrap().flatten() {
+        let name = entry.file_name();
+        if name == ".stride" {
+            continue;
+        }
+        let target = to.join(&name);
+        if entry.path().is_dir() {
+            std::fs::create_dir_all(&target).unwrap();
+            for f in std::fs::read_dir(entry.path()).unwrap().flatten() {
+                std::fs::copy(f.path(), target.join(f.file_name())).unwrap();
+            }
+        } else {
+            std::fs::copy(entry.path(), target).unwrap();
+        }
+    }
+}
+
+#[test]
+fn keep_best_finished_with_its_candidates_still_there_resumes() {
+    let dir = scratch("late-drop");
+    let study = load(&with("  keep: best\n"), &dir, "keep");
+    let a = run_study(&study, &opts(&dir.join("a"), 2, Shard::default()))
+        .unwrap()
+        .dir;
+    let expected = tables(&a);
+    // The state a finish leaves when it stops between its manifest and dropping the
+    // candidates: A's manifest and chosen tables over whole candidates (a finish blocked
+    // before its manifest).
+    let crashed = |name: &str| -> (PathBuf, RunOptions) {
+        let out = dir.join(name);
+        let data = out.join("keep");
+        std::fs::create_dir_all(&data).unwrap();
+        let blocker = data.join(format!("summary.parquet.{}.tmp", std::process::id()));
+        std::fs::create_dir_all(&blocker).unwrap();
+        let plain = opts(&out, 2, Shard::default());
+        assert!(run_study(&study, &plain).is_err());
+        std::fs::remove_dir(&blocker).unwrap();
+        assert!(!parquet_files(&data.join(".stride/candidates")).is_empty());
+        copy_finished(&a, &data);
+        let resumed = RunOptions {
+            resume: true,
+            ..plain
+        };
+        (data, resumed)
+    };
+
+    // Whole: `--resume` solves nothing and drops the candidates left behind.
+    let (data, resumed) = crashed("whole");
+    let r = run_study(&study, &resumed).unwrap();
+    assert_eq!(r.solved, 0, "{r:?}");
+    assert!(tables(&data) == expected);
+    assert!(parquet_files(&data.join(".stride/candidates")).is_empty());
+
+    // A kept part damaged: the rows are picked again from the candidates, nothing solved.
+    let (data, resumed) = crashed("damaged");
+    let part = data.join("runs/part-000000000000.parquet");
+    let mut bytes = std::fs::read(&part).unwrap();
+    let at = bytes.len() / 2;
+    bytes[at] ^= 0x40;
+    std::fs::write(&part, bytes).unwrap();
+    let r = run_study(&study, &resumed).unwrap();
+    assert!(r.finalized && r.solved == 0, "{r:?}");
+    assert!(tables(&data) == expected, "picked again");
+    assert!(parquet_files(&data.join(".stride/candidates")).is_empty());
+}
