@@ -10,7 +10,7 @@ use stride::run::{RunOptions, Shard, run_study};
 use stride::study::Study;
 
 /// A small BM1 calibration: three case rows, short walks, few candidates.
-const SMALL: &str = r#"study: calib
+pub(crate) const SMALL: &str = r#"study: calib
 seed: 7
 solver: { dt: 0.001 }
 structures:

@@ -4,49 +4,27 @@
 //! report of such a dataset; and the first `stride run` line of a calibration, which tells
 //! the candidates its model refused apart from failed runs.
 
+use super::runner::{path, stride, text};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use stride::output::{Row, Table, Value, read_dataset, read_parquet};
 use stride::run::{RunOptions, Shard, run_study};
 use stride::study::Study;
 
-/// A small BM1 calibration: three case rows, short walks, eight candidates a row.
-const SMALL: &str = r#"study: keep
-seed: 7
-solver: { dt: 0.001 }
-structures:
-  ground: { surface: rigid }
-cohorts:
-  ts1:
-    mass: 71.7
-    step_frequency: 1.7
-    speed: { uniform: [{ expr: "0.8 * v_exp" }, { expr: "1.1 * v_exp" }] }
-    model:
-      bipedal: { dof: 1, rest_length: 1.16, leg_stiffness: 19000,
-                 damping_ratio: { uniform: [0.03, 0.13] },
-                 attack_angle: 70, initial_conditions: converge,
-                 foot_placement: fixed_step_length }
-scenarios:
-  - { name: bm1, structure: ground, duration: 8.0, transient: 3.0, pedestrians: [{ cohort: ts1 }] }
-cases:
-  columns: [cohorts.ts1.step_frequency, v_exp, dlf1_exp]
-  rows:
-    - { label: slow, values: [1.73, 1.13, 0.22] }
-    - { label: normal, values: [1.75, 1.33, 0.28] }
-    - { label: fast, values: [2.02, 1.60, 0.38] }
-calibrate:
-  samples: 8
-  targets:
-    - { metric: fs, column: cohorts.ts1.step_frequency }
-    - { metric: dlf1, column: dlf1_exp }
-"#;
+/// calibration.rs's small BM1 calibration (three case rows, short walks) as study `keep`,
+/// eight candidates a row.
+fn small() -> String {
+    super::calibration::SMALL
+        .replacen("study: calib\n", "study: keep\n", 1)
+        .replacen("samples: 6\n", "samples: 8\n", 1)
+}
 
-/// The optimiser's settings that make it work on SMALL.
+/// The optimiser's settings that make it work on [`small`].
 const NELDER_MEAD: &str = "  method: nelder_mead\n  nelder_mead: { starts: 2, evaluations: 30 }\n";
 
-/// SMALL with `extra` lines added under `calibrate:`.
+/// [`small`] with `extra` lines added under `calibrate:`.
 fn with(extra: &str) -> String {
-    SMALL.replace("samples: 8\n", &format!("samples: 8\n{extra}"))
+    small().replace("samples: 8\n", &format!("samples: 8\n{extra}"))
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -162,7 +140,7 @@ fn tables(dir: &Path) -> [Vec<Row>; 4] {
 fn keep_best_holds_each_rows_chosen_candidate_as_keep_all_wrote_it() {
     let dir = scratch("mc");
     let all = run_study(
-        &load(SMALL, &dir, "all"),
+        &load(&small(), &dir, "all"),
         &opts(&dir.join("all"), 2, Shard::default()),
     )
     .unwrap()
@@ -248,28 +226,6 @@ fn keep_best_holds_the_optimisers_choice_in_runs() {
     for f in ["optimiser_runs.parquet", "optimiser_pedestrians.parquet"] {
         assert!(!best.join(f).exists(), "{f} under keep: best");
     }
-}
-
-fn stride(args: &[&str], chunk: u32) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_stride"))
-        .args(args)
-        .env("STRIDE_CHUNK_RUNS", chunk.to_string())
-        .env_remove("SLURM_ARRAY_TASK_ID")
-        .env_remove("JOB_COMPLETION_INDEX")
-        .output()
-        .unwrap()
-}
-
-fn text(o: &std::process::Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
-
-fn path(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 /// `keep: best` (Nelder–Mead, so both stages) is the same at 1 and 2 threads (byte for byte),
@@ -425,7 +381,7 @@ fn keep_best_summary_and_report_describe_the_chosen_rows() {
 fn the_run_line_of_a_calibration_tells_rejected_from_failed() {
     let dir = scratch("line");
     let file = dir.join("keep.yaml");
-    std::fs::write(&file, SMALL.replace("samples: 8", "samples: 40")).unwrap();
+    std::fs::write(&file, small().replace("samples: 8", "samples: 40")).unwrap();
     let o = stride(&["run", path(&file), "-o", path(&dir.join("out"))], 4096);
     assert!(o.status.success(), "{}", text(&o));
     let stdout = String::from_utf8_lossy(&o.stdout);
@@ -449,7 +405,7 @@ fn keep_best_keeps_the_chosen_candidates_series() {
         o.series = true;
         run_study(&load(text, &dir, name), &o).unwrap().dir
     };
-    let all = run(SMALL, "all");
+    let all = run(&small(), "all");
     let best = run(&with("  keep: best\n"), "best");
     let ids = chosen(&all);
     let series = read_dataset(&all.join("series")).unwrap();

@@ -2,22 +2,12 @@
 //! swapping in a new dataset, kept parts verified by their checksums, one writer per slice of
 //! runs, durable writes, and `merge`'s messages.
 
-use super::runner::{copy_dir, outputs, part_paths, run_ok, stride, study_text, tmp, write_study};
+use super::runner::{
+    copy_dir, outputs, part_paths, path, run_ok, stride, study_text, text, tmp, write_study,
+};
 use std::path::Path;
 use std::process::{Command, Stdio};
 use stride::output::{footer, read_dataset};
-
-fn text(o: &std::process::Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
-
-fn path(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// Item 2: an edited study (here 24 runs instead of 48) run into the folder of its first
 /// version is refused with what is there and what to do; `--overwrite` then leaves exactly

@@ -75,6 +75,20 @@ pub(crate) fn run_ok(args: &[&str], chunk: u64) {
     );
 }
 
+/// A command's stdout and stderr, as one text.
+pub(crate) fn text(o: &std::process::Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// A path as the command line's text.
+pub(crate) fn path(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
 pub(crate) fn rows(t: &Table) -> Vec<String> {
     (0..t.len()).map(|r| format!("{:?}", t.row(r))).collect()
 }
