@@ -40,14 +40,16 @@ calibrate:
     - { metric: dlf1, column: dlf1_exp }
 "#;
 
-fn scratch(name: &str) -> PathBuf {
+/// An empty scratch folder of this test process.
+pub(crate) fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("stride-calib-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
 
-fn opts(out: &Path, threads: usize, shard: Shard) -> RunOptions {
+/// Run options writing to `out` with `threads` threads, slice `shard`.
+pub(crate) fn opts(out: &Path, threads: usize, shard: Shard) -> RunOptions {
     RunOptions {
         out: out.to_path_buf(),
         threads: Some(threads),

@@ -4,6 +4,7 @@
 //! report of such a dataset; and the first `stride run` line of a calibration, which tells
 //! the candidates its model refused apart from failed runs.
 
+use super::calibration::{opts, scratch};
 use super::runner::{path, stride, text};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -25,25 +26,6 @@ const NELDER_MEAD: &str = "  method: nelder_mead\n  nelder_mead: { starts: 2, ev
 /// [`small`] with `extra` lines added under `calibrate:`.
 fn with(extra: &str) -> String {
     small().replace("samples: 8\n", &format!("samples: 8\n{extra}"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("stride-keep-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn opts(out: &Path, threads: usize, shard: Shard) -> RunOptions {
-    RunOptions {
-        out: out.to_path_buf(),
-        threads: Some(threads),
-        series: false,
-        shard,
-        resume: false,
-        overwrite: false,
-        verbose: false,
-    }
 }
 
 /// The study `text`, written as `<dir>/<name>.yaml` and loaded.
@@ -186,7 +168,7 @@ fn keep_best_holds_each_rows_chosen_candidate_as_keep_all_wrote_it() {
 /// them in `optimiser_runs.parquet`) in `runs/`; the optimiser tables are not written.
 #[test]
 fn keep_best_holds_the_optimisers_choice_in_runs() {
-    let dir = scratch("nm");
+    let dir = scratch("keep-nm");
     let all = run_study(
         &load(&with(NELDER_MEAD), &dir, "all"),
         &opts(&dir.join("all"), 2, Shard::default()),
