@@ -156,7 +156,10 @@ impl ShapeTable {
             return 0.0;
         }
         let s = x_m * self.inv_dx;
-        let i = s as usize;
+        // Through i64, the same index for any s ≥ 0 (NaN gives 0 either way; an s past 2⁶³
+        // saturates off the table): the signed conversions are one instruction each on x86-64
+        // where the unsigned ones are sequences, and this lookup runs twice per walker and step.
+        let i = s as i64 as usize;
         if i + 1 >= self.values.len() {
             return if i + 1 == self.values.len() && s <= i as f64 {
                 self.values[i]
@@ -164,7 +167,7 @@ impl ShapeTable {
                 0.0
             };
         }
-        let f = s - i as f64;
+        let f = s - i as i64 as f64;
         self.values[i] + f * (self.values[i + 1] - self.values[i])
     }
 
