@@ -78,6 +78,9 @@ impl PointMetrics {
 
 /// Metrics of an acceleration history sampled every `dt_s` over the sample ranges `window`
 /// (sorted, disjoint). A 1-s RMS never spans a gap between ranges.
+///
+/// Each range is read twice and nothing is allocated: once for its sums ([`range_sums`]), once
+/// for its peak ([`interpolated_peak`]).
 pub fn point_metrics(
     acceleration_mps2: &[f64],
     dt_s: f64,
@@ -98,18 +101,12 @@ pub fn point_metrics(
         if samples.is_empty() {
             continue;
         }
-        let squares: Vec<f64> = samples.iter().map(|a| a * a).collect();
         peak = peak.max(interpolated_peak(samples));
-        sum_sq += squares.iter().sum::<f64>();
+        let w = span.min(samples.len());
+        let sums = range_sums(samples, w);
+        sum_sq += sums.total;
         count += samples.len();
-        let w = span.min(squares.len());
-        let mut running: f64 = squares[..w].iter().sum();
-        let mut best = running;
-        for i in w..squares.len() {
-            running += squares[i] - squares[i - w];
-            best = best.max(running);
-        }
-        rms_1s = rms_1s.max((best.max(0.0) / w as f64).sqrt());
+        rms_1s = rms_1s.max((sums.running_max.max(0.0) / w as f64).sqrt());
     }
     if count == 0 {
         return Err("no samples while a pedestrian is on the structure".into());
@@ -122,6 +119,50 @@ pub fn point_metrics(
     })
 }
 
+/// The sums of squares of one range of samples.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct RangeSums {
+    /// Σ a² over the range, added in sample order.
+    total: f64,
+    /// The largest Σ a² over `w` consecutive samples, as a running sum: the first `w` squares
+    /// added in order, then each next square added and the one `w` back taken off.
+    running_max: f64,
+}
+
+/// [`RangeSums`] of `samples` with a running sum over `w` samples (1 ≤ `w` ≤ `samples.len()`),
+/// in one pass. The running sum starts as the total's first `w` terms, so both are the chains
+/// of additions a sum of the stored squares and a sliding window over them make, and keep
+/// their bits; the squares are recomputed instead of stored. The largest running sum is kept
+/// as two maxima, of even and of odd steps, so that no step waits for the previous one's
+/// comparison (a maximum does not depend on the order it is taken in).
+fn range_sums(samples: &[f64], w: usize) -> RangeSums {
+    let (head, tail) = samples.split_at(w);
+    let mut total = 0.0_f64;
+    for a in head {
+        total += a * a;
+    }
+    let (mut running, mut largest) = (total, [total; 2]);
+    let mut step = |a: f64, gone: f64, parity: usize| {
+        let square = a * a;
+        total += square;
+        running += square - gone * gone;
+        largest[parity] = largest[parity].max(running);
+    };
+    let pairs = tail.chunks_exact(2);
+    let odd = pairs.remainder().first().copied();
+    for (a, gone) in pairs.zip(samples.chunks_exact(2)) {
+        step(a[0], gone[0], 0);
+        step(a[1], gone[1], 1);
+    }
+    if let Some(a) = odd {
+        step(a, samples[tail.len() - 1], 0);
+    }
+    RangeSums {
+        total,
+        running_max: largest[0].max(largest[1]),
+    }
+}
+
 /// Largest |a| of a history sampled at a constant step, read between the samples: through
 /// each sampled extremum of |a| and its two neighbours goes a parabola, whose vertex is the
 /// peak there. For a sinusoid at ω sampled every h it misses at most
@@ -132,18 +173,61 @@ pub fn point_metrics(
 /// unless a mode shape is non-zero where a pedestrian steps on, or a bipedal walker enters or
 /// falls on a structure.
 pub fn interpolated_peak(samples: &[f64]) -> f64 {
-    let mut peak = samples.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
-    for w in samples.windows(3) {
-        // In the sign of the middle sample, an extremum of |a| is a maximum of s·a.
-        let s = if w[1] < 0.0 { -1.0 } else { 1.0 };
-        let (left, middle, right) = (s * w[0], s * w[1], s * w[2]);
-        let curvature = left - 2.0 * middle + right;
-        if middle >= left && middle >= right && curvature < 0.0 {
-            // Vertex of the parabola: middle + b²/(4|c|), b = (right − left)/2, c = curvature/2;
-            // it lies within half a step of the middle sample, so it adds at most |c|/4.
-            let slope = right - left;
-            peak = peak.max(middle - slope * slope / (8.0 * curvature));
+    // Blocks of BLOCK middle samples: |a| goes into as many running maxima, and a cheap test
+    // says whether the block holds a crest at all; the rare block that does is read again by
+    // `crest_max`. A maximum does not depend on the order it is taken in (no value here is −0,
+    // and NaN is skipped either way), so the peak has the bits of a plain pass's.
+    const BLOCK: usize = 8;
+    let (mut largest, mut vertex) = ([0.0_f64; BLOCK], 0.0_f64);
+    let mut next = 1;
+    for block in samples.windows(BLOCK + 2).step_by(BLOCK) {
+        let Ok(block) = <&[f64; BLOCK + 2]>::try_from(block) else {
+            break;
+        };
+        let mut any = false;
+        for j in 0..BLOCK {
+            let a = block[j + 1].abs();
+            largest[j] = if a > largest[j] { a } else { largest[j] };
+            any |= may_be_crest(block[j], block[j + 1], block[j + 2]);
         }
+        if any {
+            vertex = block.windows(3).fold(vertex, crest_max);
+        }
+        next += BLOCK;
+    }
+    // The first sample, and the middles and end the blocks left.
+    let rest = samples.get(next..).unwrap_or(&[]);
+    let peak = (samples.iter().take(1).chain(rest))
+        .chain(&largest)
+        .fold(0.0_f64, |m, a| m.max(a.abs()));
+    let rest = samples.get(next - 1..).unwrap_or(&[]);
+    peak.max(rest.windows(3).fold(vertex, crest_max))
+}
+
+/// Whether `middle` is an extremum of |a| between its neighbours (in its own sign): the first
+/// test of [`crest_max`], without its products.
+#[inline(always)]
+fn may_be_crest(left: f64, middle: f64, right: f64) -> bool {
+    if middle < 0.0 {
+        (middle <= left) & (middle <= right)
+    } else {
+        (middle >= left) & (middle >= right)
+    }
+}
+
+/// `peak`, or the vertex of the parabola through three samples `w` if their middle is a crest
+/// of |a| and the vertex is higher.
+#[inline(always)]
+fn crest_max(peak: f64, w: &[f64]) -> f64 {
+    // In the sign of the middle sample, an extremum of |a| is a maximum of s·a.
+    let s = if w[1] < 0.0 { -1.0 } else { 1.0 };
+    let (left, middle, right) = (s * w[0], s * w[1], s * w[2]);
+    let curvature = left - 2.0 * middle + right;
+    if middle >= left && middle >= right && curvature < 0.0 {
+        // Vertex of the parabola: middle + b²/(4|c|), b = (right − left)/2, c = curvature/2;
+        // it lies within half a step of the middle sample, so it adds at most |c|/4.
+        let slope = right - left;
+        return peak.max(middle - slope * slope / (8.0 * curvature));
     }
     peak
 }
@@ -420,6 +504,103 @@ mod tests {
             let sampled = halfway.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
             assert!((1.0 - sampled / 2.0 - (1.0 - c)).abs() < 1e-12);
         }
+    }
+
+    /// The metrics as first written: squares stored, a plain pass for the peak, a sum of the
+    /// squares, and a sliding window over them. The one-pass code must give their bits.
+    fn reference(a: &[f64], dt_s: f64, window: &[Range<usize>]) -> (f64, f64, f64) {
+        let span = (1.0 / dt_s).round().max(1.0) as usize;
+        let (mut peak, mut sum_sq, mut count, mut rms_1s) = (0.0_f64, 0.0, 0usize, 0.0_f64);
+        for r in window {
+            let samples = &a[r.clone()];
+            if samples.is_empty() {
+                continue;
+            }
+            let squares: Vec<f64> = samples.iter().map(|a| a * a).collect();
+            let mut p = samples.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
+            for w in samples.windows(3) {
+                let s = if w[1] < 0.0 { -1.0 } else { 1.0 };
+                let (left, middle, right) = (s * w[0], s * w[1], s * w[2]);
+                let curvature = left - 2.0 * middle + right;
+                if middle >= left && middle >= right && curvature < 0.0 {
+                    let slope = right - left;
+                    p = p.max(middle - slope * slope / (8.0 * curvature));
+                }
+            }
+            peak = peak.max(p);
+            sum_sq += squares.iter().sum::<f64>();
+            count += samples.len();
+            let w = span.min(squares.len());
+            let mut running: f64 = squares[..w].iter().sum();
+            let mut best = running;
+            for i in w..squares.len() {
+                running += squares[i] - squares[i - w];
+                best = best.max(running);
+            }
+            rms_1s = rms_1s.max((best.max(0.0) / w as f64).sqrt());
+        }
+        (peak, (sum_sq / count as f64).sqrt(), rms_1s)
+    }
+
+    /// Histories of every length up to 70 and one of 9 000 samples (a swelling crossing
+    /// response with a second harmonic and some noise, flat stretches, exact zeros and −0),
+    /// with one to three ranges and running windows of 1 to 300 samples: every figure has the
+    /// reference's bits.
+    #[test]
+    fn one_pass_metrics_keep_the_bits_of_the_plain_passes() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut noise = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let history = |n: usize, noise: &mut dyn FnMut() -> f64| -> Vec<f64> {
+            (0..n)
+                .map(|i| {
+                    let t = i as f64 * 0.005;
+                    let a = (t / 45.0 * 3.0).sin() * 0.8 * (std::f64::consts::TAU * 1.59 * t).sin()
+                        + 0.05 * (std::f64::consts::TAU * 3.18 * t).cos()
+                        + 1e-3 * noise();
+                    match i % 97 {
+                        10..=13 => 0.25,
+                        20 => 0.0,
+                        21 => -0.0,
+                        _ => a,
+                    }
+                })
+                .collect()
+        };
+        let mut cases = 0;
+        for n in (1..=70).chain([9000]) {
+            let a = history(n, &mut noise);
+            let windows = [
+                vec![Range { start: 0, end: n }],
+                vec![Range {
+                    start: n / 3,
+                    end: n,
+                }],
+                vec![0..n / 2, n / 2 + 1..n],
+                vec![0..n / 4, n / 4..n / 2, (n / 2 + n / 8)..n],
+            ];
+            for window in &windows {
+                for dt_s in [1.0, 0.5, 1.0 / 3.0, 0.2, 0.1, 1.0 / 7.0, 0.005, 1.0 / 300.0] {
+                    if window.iter().all(|r| r.is_empty()) {
+                        continue;
+                    }
+                    let m = point_metrics(&a, dt_s, window).unwrap();
+                    let got = (m.a_max_mps2, m.a_rms_mps2, m.a_rms_1s_max_mps2);
+                    let want = reference(&a, dt_s, window);
+                    assert_eq!(
+                        [got.0.to_bits(), got.1.to_bits(), got.2.to_bits()],
+                        [want.0.to_bits(), want.1.to_bits(), want.2.to_bits()],
+                        "{n} samples, window {window:?}, dt {dt_s}: {got:?} against {want:?}"
+                    );
+                    cases += 1;
+                }
+            }
+        }
+        assert!(cases > 2000, "{cases} cases");
     }
 
     #[test]
