@@ -201,6 +201,9 @@ pub struct Manifest {
     pub wall_time_s: f64,
     /// Peak resident memory of the process that wrote the manifest, MB (Linux only).
     pub peak_rss_mb: Option<f64>,
+    /// User and system CPU time of that process, s (Linux; None elsewhere): against the wall
+    /// time it shows how well the threads were kept busy.
+    pub cpu_time_s: Option<f64>,
     /// The solvers' work summed over every run of the dataset (steps by scheme, gait events,
     /// event-location iterations), from the footers of the `runs/` parts.
     pub counters: std::collections::BTreeMap<String, u64>,
@@ -270,6 +273,18 @@ pub fn peak_rss_mb() -> Option<f64> {
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb / 1024.0)
+}
+
+/// User and system CPU time of this process so far, s, summed over its threads (`utime` and
+/// `stime` of /proc/self/stat, in the kernel's fixed 100 ticks a second); None where /proc is
+/// not available.
+pub fn cpu_time_s() -> Option<f64> {
+    let stat = fs::read_to_string("/proc/self/stat").ok()?;
+    // The command name, in parentheses, may hold spaces: the fields counted after it.
+    let mut fields = stat.rsplit_once(')')?.1.split_whitespace();
+    let user: f64 = fields.nth(11)?.parse().ok()?;
+    let system: f64 = fields.next()?.parse().ok()?;
+    Some((user + system) / 100.0)
 }
 
 /// Write `manifest.json` into `dir` (durably and atomically, like the Parquet parts).

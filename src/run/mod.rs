@@ -757,6 +757,7 @@ pub fn finalize(
         failed,
         wall_time_s: start.elapsed().as_secs_f64(),
         peak_rss_mb: output::peak_rss_mb(),
+        cpu_time_s: output::cpu_time_s(),
         counters,
         stage_seconds: stages
             .named()

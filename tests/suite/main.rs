@@ -37,6 +37,7 @@ mod linear_exact;
 mod linear_smd_laws;
 mod linear_solver;
 mod report;
+mod run_stages;
 mod runner;
 mod schema;
 mod series;
