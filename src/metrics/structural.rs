@@ -174,9 +174,12 @@ fn range_sums(samples: &[f64], w: usize) -> RangeSums {
 /// falls on a structure.
 pub fn interpolated_peak(samples: &[f64]) -> f64 {
     // Blocks of BLOCK middle samples: |a| goes into as many running maxima, and a cheap test
-    // says whether the block holds a crest at all; the rare block that does is read again by
-    // `crest_max`. A maximum does not depend on the order it is taken in (no value here is −0,
-    // and NaN is skipped either way), so the peak has the bits of a plain pass's.
+    // says whether a middle sample of the block lies between a step up and a step down (or
+    // beside a flat step), as every crest of |a| does; the rare block that has one is read
+    // again by `crest_max`. A maximum does not depend on the order it is taken in (no value
+    // here is −0, and NaN is skipped either way), so the peak has the bits of a plain pass's.
+    // (A NaN product of steps, skipped by the test, comes only of an infinite step beside a
+    // flat one, whose vertex is NaN and skipped by `crest_max` as well.)
     const BLOCK: usize = 8;
     let (mut largest, mut vertex) = ([0.0_f64; BLOCK], 0.0_f64);
     let mut next = 1;
@@ -184,13 +187,20 @@ pub fn interpolated_peak(samples: &[f64]) -> f64 {
         let Ok(block) = <&[f64; BLOCK + 2]>::try_from(block) else {
             break;
         };
-        let mut any = false;
+        let mut steps = [0.0_f64; BLOCK + 1];
+        for j in 0..BLOCK + 1 {
+            steps[j] = block[j + 1] - block[j];
+        }
+        let mut turns = [1.0_f64; BLOCK];
         for j in 0..BLOCK {
             let a = block[j + 1].abs();
             largest[j] = if a > largest[j] { a } else { largest[j] };
-            any |= may_be_crest(block[j], block[j + 1], block[j + 2]);
+            turns[j] = steps[j] * steps[j + 1];
         }
-        if any {
+        let turn = turns
+            .into_iter()
+            .fold(1.0, |m, t| if t < m { t } else { m });
+        if turn <= 0.0 {
             vertex = block.windows(3).fold(vertex, crest_max);
         }
         next += BLOCK;
@@ -202,17 +212,6 @@ pub fn interpolated_peak(samples: &[f64]) -> f64 {
         .fold(0.0_f64, |m, a| m.max(a.abs()));
     let rest = samples.get(next - 1..).unwrap_or(&[]);
     peak.max(rest.windows(3).fold(vertex, crest_max))
-}
-
-/// Whether `middle` is an extremum of |a| between its neighbours (in its own sign): the first
-/// test of [`crest_max`], without its products.
-#[inline(always)]
-fn may_be_crest(left: f64, middle: f64, right: f64) -> bool {
-    if middle < 0.0 {
-        (middle <= left) & (middle <= right)
-    } else {
-        (middle >= left) & (middle >= right)
-    }
 }
 
 /// `peak`, or the vertex of the parabola through three samples `w` if their middle is a crest
