@@ -7,9 +7,10 @@
 //! - the million crossings: 1 000 000 seeded Aberfeldy SMD crossings (random step frequency and
 //!   mass) with the default solver settings, the whole `stride run` on all cores (target < 60 s),
 //!   with its runs/s, peak RSS and written size;
-//! - for the cheap and the crossings study, each stage's share of the time (the manifest's
-//!   `stage_seconds`: load, build, solve, metrics, rows, write, summary), so a stage other than
-//!   the solve that grows with the run count shows.
+//! - for the cheap and the crossings study, each stage's share of the time and its µs per run
+//!   (the manifest's `stage_seconds`: load, build, solve, metrics, rows, write, summary), so a
+//!   stage other than the solve that grows with the run count shows; and the CPU time (the
+//!   manifest's `cpu_time_s`) beside the wall time, so work lost to idle threads shows.
 //!
 //! `STRIDE_BENCH_RUNS` scales the cheap study and `STRIDE_BENCH_CROSSINGS` the crossings study
 //! down (e.g. 100000) on a slow machine.
@@ -28,6 +29,8 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
 struct Ran {
     wall_s: f64,
     peak_rss_mb: f64,
+    /// The process's CPU time (user and system, all threads), s; NaN where not recorded.
+    cpu_s: f64,
     runs: u64,
     /// Bytes written under the dataset folder.
     bytes: u64,
@@ -48,12 +51,18 @@ fn folder_bytes(dir: &Path) -> u64 {
     })
 }
 
-/// The stages as a Markdown table of seconds and shares.
-fn stage_table(title: &str, stages: &[(String, f64)]) -> String {
-    let total: f64 = stages.iter().map(|(_, s)| s).sum();
-    let mut out = format!("\n### {title}: time by stage\n\n| stage | s | share |\n|---|---|---|\n");
-    for (name, s) in stages {
-        out += &format!("| {name} | {s:.2} | {:.1} % |\n", 100.0 * s / total);
+/// The stages as a Markdown table of seconds, shares and µs per run.
+fn stage_table(title: &str, ran: &Ran) -> String {
+    let total: f64 = ran.stages.iter().map(|(_, s)| s).sum();
+    let mut out = format!(
+        "\n### {title}: time by stage\n\n| stage | s | share | µs per run |\n|---|---|---|---|\n"
+    );
+    for (name, s) in &ran.stages {
+        out += &format!(
+            "| {name} | {s:.2} | {:.1} % | {:.2} |\n",
+            100.0 * s / total,
+            1e6 * s / ran.runs as f64
+        );
     }
     out
 }
@@ -70,6 +79,7 @@ fn run(study: &Path, out: &Path, threads: u32) -> Ran {
     Ran {
         wall_s: elapsed_s,
         peak_rss_mb: m["peak_rss_mb"].as_f64().unwrap_or(f64::NAN),
+        cpu_s: m["cpu_time_s"].as_f64().unwrap_or(f64::NAN),
         runs: m["runs"].as_u64().unwrap(),
         bytes: folder_bytes(&dir),
         stages: STAGES
@@ -111,11 +121,18 @@ fn main() {
     );
     // Best of three, alternating thread counts: the shortest time is the least disturbed by
     // other load on a shared machine.
-    let (mut t1, mut t2, mut m) = (f64::INFINITY, f64::INFINITY, 0);
+    // The CPU time of each best run shows whether two threads cost more work than one.
+    let (mut t1, mut t2, mut c1, mut c2, mut m) = (f64::INFINITY, f64::INFINITY, 0.0, 0.0, 0);
     for _ in 0..3 {
         let a = run(&solver_bound, &dir.join("out-1"), 1);
         let b = run(&solver_bound, &dir.join("out-2"), 2);
-        (t1, t2, m) = (t1.min(a.wall_s), t2.min(b.wall_s), a.runs);
+        if a.wall_s < t1 {
+            (t1, c1) = (a.wall_s, a.cpu_s);
+        }
+        if b.wall_s < t2 {
+            (t2, c2) = (b.wall_s, b.cpu_s);
+        }
+        m = a.runs;
     }
     let crossings: u64 = std::env::var("STRIDE_BENCH_CROSSINGS")
         .ok()
@@ -132,11 +149,12 @@ fn main() {
          | throughput | {:.0} runs/s |\n\
          | peak RSS of `stride run` | {rss:.0} MB (target < 300 MB) |\n\
          | solver-bound study (Aberfeldy SMD crossings) | {m} runs |\n\
-         | 1 thread (best of 3) | {t1:.2} s |\n\
-         | 2 threads (best of 3) | {t2:.2} s |\n\
+         | 1 thread (best of 3) | {t1:.2} s ({c1:.2} s CPU) |\n\
+         | 2 threads (best of 3) | {t2:.2} s ({c2:.2} s CPU) |\n\
          | speed-up | {:.2}× (target ≥ 1.8×) |\n\
          | Aberfeldy SMD crossings, default solver settings | {} runs |\n\
          | wall time, all cores (whole `stride run`) | {:.1} s (target < 60 s for 10⁶) |\n\
+         | CPU time, and its share of wall × cores | {:.1} s, {:.0} % |\n\
          | throughput | {:.0} runs/s |\n\
          | peak RSS | {:.0} MB |\n\
          | written | {:.1} MB |\n\
@@ -145,11 +163,13 @@ fn main() {
         t1 / t2,
         big.runs,
         big.wall_s,
+        big.cpu_s,
+        100.0 * big.cpu_s / (big.wall_s * f64::from(cores)),
         big.runs as f64 / big.wall_s,
         big.peak_rss_mb,
         big.bytes as f64 / 1e6,
-        stage_table("cheap study", &cheap_run.stages),
-        stage_table("crossings study", &big.stages),
+        stage_table("cheap study", &cheap_run),
+        stage_table("crossings study", &big),
     );
     print!("{report}");
     let target = Path::new(env!("CARGO_MANIFEST_DIR")).join("target");
