@@ -681,7 +681,7 @@ pub fn finalize(
             continue;
         }
         files.extend(record.files.iter().cloned());
-        let key = |r: usize| group_key(study, &study.plan(first + r as u64));
+        let key = |r: usize| group_key_of(study, first + r as u64);
         let (rows, not_ok) =
             summarise_part(&mut summary, &table("runs"), &table("pedestrians"), key).map_err(io)?;
         failed += not_ok;
@@ -850,7 +850,7 @@ fn manifest_solvers(study: &Study) -> Vec<output::ManifestSolver> {
 /// The summary group of a run: scenario, case and grid coordinates (samples pooled).
 fn group_key(study: &Study, plan: &crate::study::RunPlan) -> output::Row {
     let sp = &study.plans[plan.scenario];
-    let mut key: output::Row = vec![("scenario".into(), output::Value::Str(sp.name.clone()))];
+    let mut key = scenario_key(sp);
     if let (Some(c), Some(cases)) = (plan.case, &study.cases) {
         key.push((
             "case_label".into(),
@@ -863,6 +863,20 @@ fn group_key(study: &Study, plan: &crate::study::RunPlan) -> output::Row {
         }
     }
     key
+}
+
+/// [`group_key`] of run `index`, without planning the run again (its draws are a fifth of the
+/// summary's time) when its scenario has no grid axis and no case: then the scenario alone.
+fn group_key_of(study: &Study, index: u64) -> output::Row {
+    match study.plans.iter().rfind(|p| p.first_run <= index) {
+        Some(sp) if sp.axes.is_empty() && !sp.uses_cases => scenario_key(sp),
+        _ => group_key(study, &study.plan(index)),
+    }
+}
+
+/// The first entry of every summary group's key: its scenario.
+fn scenario_key(sp: &crate::study::ScenarioPlan) -> output::Row {
+    vec![("scenario".into(), output::Value::Str(sp.name.clone()))]
 }
 
 /// Progress: a bar with rate and ETA on a terminal, periodic log lines otherwise.
