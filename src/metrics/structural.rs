@@ -5,6 +5,7 @@
 //! The peak is read between samples ([`interpolated_peak`]), so it does not depend on where
 //! the samples fall and a larger step keeps it (docs/models.md "Default step").
 
+use crate::solver::modal::crest::parabola_crest;
 use crate::solver::response::Response;
 use std::ops::Range;
 
@@ -134,15 +135,8 @@ pub fn point_metrics(
 pub fn interpolated_peak(samples: &[f64]) -> f64 {
     let mut peak = samples.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
     for w in samples.windows(3) {
-        // In the sign of the middle sample, an extremum of |a| is a maximum of s·a.
-        let s = if w[1] < 0.0 { -1.0 } else { 1.0 };
-        let (left, middle, right) = (s * w[0], s * w[1], s * w[2]);
-        let curvature = left - 2.0 * middle + right;
-        if middle >= left && middle >= right && curvature < 0.0 {
-            // Vertex of the parabola: middle + b²/(4|c|), b = (right − left)/2, c = curvature/2;
-            // it lies within half a step of the middle sample, so it adds at most |c|/4.
-            let slope = right - left;
-            peak = peak.max(middle - slope * slope / (8.0 * curvature));
+        if let Some(crest) = parabola_crest(w[0], w[1], w[2]) {
+            peak = peak.max(crest);
         }
     }
     peak

@@ -53,7 +53,9 @@ fn a_user_step_beyond_the_rule_warns_with_its_error() {
 }
 
 /// The first `runs` runs of every MF/SMD scenario of `path`: the default choice against RK4
-/// at a tenth of its step, peak, RMS and 1-s running RMS at every point within the tolerance.
+/// at a tenth of its step, peak, RMS and 1-s running RMS at every point and every SMD body's
+/// peak within the tolerance (the body peak, before it was read between samples, missed it on
+/// Złotnicka's SMD runs at 5 ms: −1.1e-3).
 fn default_holds_tolerance(path: &Path, runs: u64) -> usize {
     let text = std::fs::read_to_string(path).unwrap();
     let text: String = text
@@ -98,10 +100,30 @@ fn default_holds_tolerance(path: &Path, runs: u64) -> usize {
                     duration_s,
                     record_series: false,
                 };
-                response_metrics(&solve(&structure, &pedestrians, &settings).unwrap()).unwrap()
+                let response = solve(&structure, &pedestrians, &settings).unwrap();
+                let bodies: Vec<f64> = response
+                    .pedestrians
+                    .iter()
+                    .filter_map(|p| p.body_acceleration_max_mps2)
+                    .collect();
+                (response_metrics(&response).unwrap(), bodies)
             };
-            let ours = metrics(choice.integrator, choice.dt_s);
-            let fine = metrics(Integrator::Rk4, choice.dt_s / 10.0);
+            let (ours, our_bodies) = metrics(choice.integrator, choice.dt_s);
+            let (fine, fine_bodies) = metrics(Integrator::Rk4, choice.dt_s / 10.0);
+            for (o, f) in our_bodies.iter().zip(&fine_bodies) {
+                let body = o / f - 1.0;
+                eprintln!(
+                    "{} {} run {index}: dt {} s, body peak {body:+.2e}",
+                    path.display(),
+                    sp.name,
+                    choice.dt_s
+                );
+                assert!(
+                    body.abs() <= 1e-3,
+                    "{} run {index}: body peak {body:+.2e}",
+                    sp.name
+                );
+            }
             for (o, f) in ours.iter().zip(&fine) {
                 let peak = o.a_max_mps2 / f.a_max_mps2 - 1.0;
                 let rms = o.a_rms_mps2 / f.a_rms_mps2 - 1.0;

@@ -192,9 +192,7 @@ impl<V: ModeVector> ActiveGroup<'_, V, ExactBody> {
             let vs = dot(phi, v);
             let f_int = b.damping_n_s_per_m * (b.w_mps - vs) + b.stiffness_n_per_m * (b.u_m - us);
             if self.on_at_start {
-                b.max_acceleration_mps2 = b
-                    .max_acceleration_mps2
-                    .max((f_int * b.inv_mass_per_kg).abs());
+                b.acceleration.push(-f_int * b.inv_mass_per_kg);
             }
             b.scheme.forcing_mps2 =
                 (b.damping_n_s_per_m * vs + b.stiffness_n_per_m * us) * b.inv_mass_per_kg;

@@ -2,6 +2,7 @@
 //! clock, its mode-shape values and load at the step's start, middle and end, its SMD body
 //! state with the scheme's own part `B`, and the active set that feeds and prunes them.
 
+use super::crest::Crest;
 use super::vector::ModeVector;
 use super::{BodyCoefficients, Group, LinearSystem, ModeCoefficients};
 use crate::pedestrian::linear::Pacing;
@@ -72,8 +73,8 @@ pub(super) struct BodyState<B> {
     pub(super) stage_w_mps: f64,
     /// The scheme's own part of the body state.
     pub(super) scheme: B,
-    /// Largest |ü_p| at the samples while on the structure, m/s².
-    pub(super) max_acceleration_mps2: f64,
+    /// Largest |ü_p| while on the structure, read between the samples, m/s².
+    pub(super) acceleration: Crest,
 }
 
 impl<B: Default> BodyState<B> {
@@ -88,7 +89,7 @@ impl<B: Default> BodyState<B> {
             stage_u_m: 0.0,
             stage_w_mps: 0.0,
             scheme: B::default(),
-            max_acceleration_mps2: 0.0,
+            acceleration: Crest::default(),
         }
     }
 }
@@ -171,7 +172,7 @@ impl<'a, V: ModeVector, B: Default> ActiveGroup<'a, V, B> {
     }
 
     fn body_max(&self) -> Option<f64> {
-        self.body.as_ref().map(|b| b.max_acceleration_mps2)
+        self.body.as_ref().map(|b| b.acceleration.peak())
     }
 }
 

@@ -12,6 +12,7 @@
 //! run (not yet entered, or retired) is masked out of the sums there, as the scalar active set
 //! leaves it out.
 
+use super::crest::Crest;
 use super::exact::{BodyPropagator, Propagator, mode_curvature, solve_near_identity};
 use super::groups::{PhaseClock, activation_order, sample_at};
 use super::record::Outputs;
@@ -91,7 +92,7 @@ struct Bodies<const W: usize> {
     su: Lanes<W>,
     sw: Lanes<W>,
     forcing: Lanes<W>,
-    max: Lanes<W>,
+    max: [Crest; W],
     e: [[Lanes<W>; 2]; 2],
     g0: [Lanes<W>; 2],
     g1: [Lanes<W>; 2],
@@ -138,7 +139,7 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
             su: [0.0; W],
             sw: [0.0; W],
             forcing: [0.0; W],
-            max: [0.0; W],
+            max: [Crest::default(); W],
             e: [
                 [bp(|p| p.step.e[0][0]), bp(|p| p.step.e[0][1])],
                 [bp(|p| p.step.e[1][0]), bp(|p| p.step.e[1][1])],
@@ -176,16 +177,10 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
             f[l] = 0.0;
         }
         if let Some(b) = &mut self.body {
-            for x in [
-                &mut b.u,
-                &mut b.w,
-                &mut b.su,
-                &mut b.sw,
-                &mut b.forcing,
-                &mut b.max,
-            ] {
+            for x in [&mut b.u, &mut b.w, &mut b.su, &mut b.sw, &mut b.forcing] {
                 x[l] = 0.0;
             }
+            b.max[l] = Crest::default();
         }
         self.on_start[l] = self.sample(0, l, half, model);
         self.on_end[l] = false;
@@ -204,7 +199,7 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
     }
 
     fn body_max(&self, l: usize) -> Option<f64> {
-        self.body.as_ref().map(|b| b.max[l])
+        self.body.as_ref().map(|b| b.max[l].peak())
     }
 }
 
@@ -327,7 +322,7 @@ fn step_loop<const M: usize, const W: usize, const QUADRATIC: bool>(
                     let vs = dot(&slot.phi[0], &v, l);
                     let f_int = b.c[l] * (b.w[l] - vs) + b.k[l] * (b.u[l] - us);
                     if slot.on_start[l] {
-                        b.max[l] = b.max[l].max((f_int * b.inv_m[l]).abs());
+                        b.max[l].push(-f_int * b.inv_m[l]);
                     }
                     b.forcing[l] = (b.c[l] * vs + b.k[l] * us) * b.inv_m[l];
                     f_n += f_int;

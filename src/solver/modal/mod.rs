@@ -13,6 +13,7 @@
 //! groups on the structure during the step (an active set ordered by entry time, [`groups`]),
 //! and specialise the loops over modes at compile time for one to three modes ([`vector`]).
 
+pub mod crest;
 mod exact;
 mod groups;
 mod lanes;

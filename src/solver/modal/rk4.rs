@@ -67,7 +67,7 @@ impl<V: ModeVector> ActiveGroup<'_, V, Rk4Sums> {
                 + b.stiffness_n_per_m * (b.stage_u_m - us);
             let dw = -f_int * b.inv_mass_per_kg;
             if record && self.on_at_start {
-                b.max_acceleration_mps2 = b.max_acceleration_mps2.max(dw.abs());
+                b.acceleration.push(dw);
             }
             b.scheme.sum_du_mps += weight * b.stage_w_mps;
             b.scheme.sum_dw_mps2 += weight * dw;
