@@ -112,6 +112,7 @@ impl ModeShape {
             dx_m: dx,
             inv_dx: 1.0 / dx,
             non_finite: values.iter().any(|v| !v.is_finite()),
+            max_abs: values.iter().fold(0.0, |m, v| m.max(v.abs())),
             values,
         }
     }
@@ -145,6 +146,9 @@ pub struct ShapeTable {
     /// Whether any sample is NaN or infinite, found once when tabulated: every solve checks
     /// it, and scanning the samples there cost 4–9 % of a one-walker crossing.
     non_finite: bool,
+    /// Largest |φ| of the samples, found once when tabulated: the default step rule reads it
+    /// for every run.
+    max_abs: f64,
     values: Arc<[f64]>,
 }
 
@@ -178,7 +182,7 @@ impl ShapeTable {
 
     /// Largest |φ| on the grid, used to check the user's unit-maximum scaling.
     pub fn max_abs(&self) -> f64 {
-        self.values.iter().fold(0.0, |m, v| m.max(v.abs()))
+        self.max_abs
     }
 
     /// True if any sample is NaN or infinite.

@@ -193,21 +193,24 @@ fn shipped_default_steps(name: &str) -> Vec<f64> {
 }
 
 /// With the peak read between samples, the step follows the schemes' own errors, each at its
-/// own frequency: MF runs reach the 10 ms cap, SMD runs are held by the coupling at their body
-/// or highest mode. Before, reading the peak from the samples held Aberfeldy MF to 5 ms, its
-/// SMD runs to 2.5–4 ms and the crowd footbridge to 1.25 ms.
+/// own frequency: MF runs reach the 10 ms cap; SMD runs are held by the coupling's error on
+/// the coupled resonances and the body's own (docs/models.md "Default step"). Before, the
+/// coupling's term was (ω h)²/12 at the stiffest body or highest mode, which gave every
+/// Aberfeldy and Złotnicka SMD run 5 ms and the crowd's 2 ms and does not bound inputs that
+/// do exist (tests/suite/fast_coupling.rs).
 #[test]
-fn shipped_studies_get_larger_default_steps() {
+fn shipped_studies_get_the_default_steps_of_the_rule() {
     // MF (1.59 Hz), then the Gomez, Shahabpoor, Jiménez-Alonso, Silva and Toso bodies.
-    let mut aberfeldy = vec![0.01];
-    aberfeldy.extend([0.005; 12]);
+    let aberfeldy = [
+        0.01, 0.004, 0.004, 0.004, 0.004, 0.0025, 0.004, 0.0025, 0.0025, 0.004, 0.004, 0.004, 0.005,
+    ];
     assert_eq!(shipped_default_steps("aberfeldy-table25"), aberfeldy);
     assert_eq!(shipped_default_steps("zlotnicka-group"), [0.01, 0.005]);
     // MF: the interpolated peak at the 7.6 Hz mode and the load at 4 harmonics; SMD: the
-    // coupling at the 7.6 Hz mode.
+    // coupling at the 7.6 Hz mode, whose resonance the bodies damp.
     assert_eq!(
         shipped_default_steps("crowd-stream-montecarlo"),
-        [0.005, 0.002]
+        [0.005, 0.00125]
     );
     assert_eq!(shipped_default_steps("two-way-stream"), [0.005, 0.005]);
 }

@@ -1,24 +1,28 @@
 //! The default time step: the largest step whose expected error, against RK4 at a tenth of
-//! it, stays within a tolerance on the peak and RMS acceleration (docs/models.md "Default
-//! step", which derives the bounds and gives the measured errors).
+//! it, stays within a tolerance on the peak and RMS acceleration and the SMD body peak
+//! (docs/models.md "Default step", which derives the bounds and gives the measured errors).
 //!
 //! Each term is taken at the frequency it concerns, ω = 2π f:
 //! - the peak, read between samples by a parabola through the three samples around each
-//!   sampled crest (`metrics::structural::interpolated_peak`), misses at most 3 (ω h)⁴/128 of
-//!   a sinusoid, at the run's highest response frequency f_r (the largest of its highest
-//!   mode, its stiffest SMD body √(k_p/m_p)/2π and its highest load harmonic, order × the
-//!   fastest pacing rate);
+//!   sampled crest (`metrics::structural::interpolated_peak`, and the body peak likewise),
+//!   misses at most 3 (ω h)⁴/128 of a sinusoid, at the run's highest response frequency f_r
+//!   (the largest of its highest mode, its stiffest SMD body √(k_p/m_p)/2π and its highest
+//!   load harmonic, order × the fastest pacing rate);
 //! - RK4: its amplitude error (ω h)⁴/144 per radian over the ≈ 1/(2ζ) radians a resonant
 //!   response remembers, (ω h)⁴/144 · 1/(2 ζ_min), at f_r;
-//! - exact propagators: a term held linear over a step is off by (ω h)²/12 in amplitude: the
-//!   SMD coupling at the coupled frequency f_c (the largest of the highest mode and the
-//!   stiffest body: what the bodies and the modes they couple move at), and with `exact` the
-//!   load at its highest harmonic f_l; the quadratic hold of the load is off by (ω h)⁴/2880
-//!   at f_l.
+//! - exact propagators: a term held linear over a step is off by (ω h)²/12 in amplitude, the
+//!   load at its highest harmonic f_l with `exact`; the quadratic hold of the load is off by
+//!   (ω h)⁴/2880 at f_l;
+//! - the SMD coupling, held linear in both the modes and the bodies ([`CouplingError`]):
+//!   each body's interaction force is off by h² (ω² + ω_b² + 2 i ζ_b ω_b ω)/12 at a deck
+//!   motion of frequency ω, which moves each mode's resonance; the largest amplitude error
+//!   that moves, over every frequency a load could drive, is the structure's term, and the
+//!   body peak adds its own (ω_b h)²/12 to it.
 
 use super::Integrator;
 use crate::pedestrian::linear::{Body, LinearPedestrian, Pacing};
-use crate::structure::Structure;
+use crate::structure::{Mode, ModeShape, SHAPE_DX_M, Structure};
+use nalgebra::Complex;
 use std::f64::consts::TAU;
 
 /// Default tolerance: peak and RMS within 0.1 % of RK4 at dt/10.
@@ -33,19 +37,137 @@ const LADDER: [f64; 6] = [1.0, 1.25, 2.0, 2.5, 4.0, 5.0];
 /// for the window and the running RMS.
 const MAX_DEFAULT_DT_S: f64 = 0.01;
 
-/// What bounds a run's step: the frequencies of its response, its load and its SMD coupling,
-/// and its damping.
+/// Frequencies at which [`CouplingError`] reads each mode's coupled response.
+const COUPLING_GRID: usize = 96;
+
+/// What bounds a run's step: the frequencies of its response and its load, its SMD
+/// coupling, and its damping.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepBounds {
     /// Highest of the modes, the SMD bodies and the load harmonics, Hz: the peak's and RK4's.
     pub frequency_hz: f64,
     /// Highest load harmonic, Hz: the load hold's.
     pub load_hz: f64,
-    /// Highest of the modes and the SMD bodies when any group has an SMD body, Hz: the
-    /// coupling's (held linear over a step); None without SMD bodies.
-    pub coupled_hz: Option<f64>,
+    /// How the SMD coupling's linear hold errs; None without SMD bodies.
+    pub coupling: Option<CouplingError>,
     /// Smallest modal damping ratio (bounds how long RK4's error accumulates).
     pub damping_ratio: f64,
+}
+
+/// The error of the SMD coupling held linear over a step, per h² (docs/models.md "Default
+/// step"). With the body's forcing (c_p u̇_s + k_p u_s)/m_p and the mode's forcing φ F_int
+/// each held linear, a deck motion u_s at ω gives an interaction force F_int = Z(ω) u_s, with
+/// Z = m_p ω² (k_p + i ω c_p)/(k_p − m_p ω² + i ω c_p), off by the relative error
+/// ε = h² (ω² + (k_p + i ω c_p)/m_p)/12. On mode i that is an error ΔK = Σ φ² ε Z in its
+/// coupled dynamic stiffness K = k_i − m_i ω² + i ω c_i − Σ φ² Z, and its response at ω is
+/// off by Re(ΔK/K) in amplitude. Near a resonance, where the real part of K crosses zero and
+/// its imaginary part holds it, the largest |Re(ΔK/K)| over the frequencies a load can drive
+/// there is (|Im ΔK| + |ΔK|)/(2 |Im K|); away from one it is at most |ΔK/K|.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CouplingError {
+    /// Largest amplitude error of a mode's coupled response, per h², 1/s²: every body at the
+    /// largest |φ| of the mode (the error grows with the bodies' share of the coupled
+    /// stiffness), read over a grid through the coupled resonances.
+    pub structure_per_s2: f64,
+    /// The stiffest body's ω_b²/12, 1/s²: the part of the interaction force's error that
+    /// the body's own acceleration shows at every frequency, on top of the deck's.
+    pub body_per_s2: f64,
+}
+
+impl CouplingError {
+    /// The coupling error of the SMD bodies among `pedestrians` on `structure`; None without
+    /// SMD bodies. `drive_hz` is the highest load harmonic (with the stiffest body, the
+    /// highest frequency anything drives the deck at off a resonance).
+    fn of(structure: &Structure, pedestrians: &[LinearPedestrian], drive_hz: f64) -> Option<Self> {
+        // Per group: N m_p, N k_p, N c_p (a synchronised group is one body of N times each).
+        let bodies: Vec<(f64, f64, f64)> = pedestrians
+            .iter()
+            .filter_map(|p| match p.body {
+                Body::Smd(b) => {
+                    let n = f64::from(p.count);
+                    Some((
+                        n * b.mass_kg,
+                        n * b.stiffness_n_per_m,
+                        n * b.damping_n_s_per_m,
+                    ))
+                }
+                _ => None,
+            })
+            .collect();
+        if bodies.is_empty() {
+            return None;
+        }
+        let body_omega_sq = bodies.iter().map(|&(m, k, _)| k / m).fold(0.0, f64::max);
+        let drive = TAU * drive_hz;
+        let structure_per_s2 = structure
+            .modes
+            .iter()
+            .map(|mode| {
+                let phi = shape_max(mode, structure.length_m);
+                mode_error(mode, phi * phi, &bodies, body_omega_sq.sqrt().max(drive))
+            })
+            .fold(0.0, f64::max);
+        Some(Self {
+            structure_per_s2,
+            body_per_s2: body_omega_sq / 12.0,
+        })
+    }
+}
+
+/// Largest |φ| of `mode` along the path.
+fn shape_max(mode: &Mode, length_m: f64) -> f64 {
+    match &mode.shape {
+        ModeShape::Sampled(table) => table.max_abs(),
+        shape => shape.tabulate(length_m, SHAPE_DX_M).max_abs(),
+    }
+}
+
+/// [`CouplingError::structure_per_s2`] of one mode, the bodies at φ² = `phi_sq`; frequencies
+/// above `drive` (rad/s) count only at a resonance.
+fn mode_error(mode: &Mode, phi_sq: f64, bodies: &[(f64, f64, f64)], drive: f64) -> f64 {
+    let (mi, wi) = (mode.mass_kg, mode.omega());
+    let (ki, ci) = (mode.stiffness_n_per_m(), mode.damping_n_s_per_m());
+    let added_kg: f64 = bodies.iter().map(|b| phi_sq * b.0).sum();
+    let body_max = bodies
+        .iter()
+        .map(|&(m, k, _)| (k / m).sqrt())
+        .fold(0.0, f64::max);
+    // From below the resonance the bodies' whole mass would give to past the stiffest body.
+    let lo = 0.8 * wi * (mi / (mi + added_kg)).sqrt();
+    let hi = 1.25 * wi.max(body_max);
+    let at = |w: f64| {
+        let (mut dk, mut zs) = (Complex::new(0.0, 0.0), Complex::new(0.0, 0.0));
+        for &(m, k, c) in bodies {
+            let kc = Complex::new(k, w * c);
+            let z = kc * (m * w * w) / Complex::new(k - m * w * w, w * c);
+            dk += z * (kc / m + w * w) * (phi_sq / 12.0);
+            zs += z * phi_sq;
+        }
+        (dk, Complex::new(ki - mi * w * w, w * ci) - zs)
+    };
+    let grid: Vec<(f64, Complex<f64>, Complex<f64>)> = (0..COUPLING_GRID)
+        .map(|g| {
+            let w = lo * (hi / lo).powf(g as f64 / (COUPLING_GRID - 1) as f64);
+            let (dk, k) = at(w);
+            (w, dk, k)
+        })
+        .collect();
+    let crosses = |g: usize| {
+        let sign = |g: usize| grid[g].2.re < 0.0;
+        (g > 0 && sign(g - 1) != sign(g)) || (g + 1 < grid.len() && sign(g + 1) != sign(g))
+    };
+    (0..grid.len())
+        .map(|g| {
+            let (w, dk, k) = grid[g];
+            if k.re.abs() <= 2.0 * k.im.abs() || crosses(g) {
+                (dk.im.abs() + dk.norm()) / (2.0 * k.im.abs())
+            } else if w <= 1.1 * drive {
+                dk.norm() / k.norm()
+            } else {
+                0.0
+            }
+        })
+        .fold(0.0, f64::max)
 }
 
 impl StepBounds {
@@ -57,7 +179,7 @@ impl StepBounds {
             .map(|m| m.frequency_hz)
             .fold(0.0, f64::max);
         let mut load_hz = 0.0_f64;
-        let mut coupled_hz: Option<f64> = None;
+        let mut body_hz = 0.0_f64;
         for p in pedestrians {
             let fs_hz = match &p.pacing {
                 Pacing::Constant { fs_hz } => *fs_hz,
@@ -65,11 +187,10 @@ impl StepBounds {
             };
             load_hz = load_hz.max(fs_hz * p.harmonics.len() as f64);
             if let Body::Smd(b) = p.body {
-                let body_hz = (b.stiffness_n_per_m / b.mass_kg).sqrt() / TAU;
-                coupled_hz = Some(coupled_hz.unwrap_or(mode_hz).max(body_hz));
+                body_hz = body_hz.max((b.stiffness_n_per_m / b.mass_kg).sqrt() / TAU);
             }
         }
-        let frequency_hz = mode_hz.max(load_hz).max(coupled_hz.unwrap_or(0.0));
+        let frequency_hz = mode_hz.max(load_hz).max(body_hz);
         let damping_ratio = structure
             .modes
             .iter()
@@ -78,18 +199,21 @@ impl StepBounds {
         Self {
             frequency_hz,
             load_hz,
-            coupled_hz,
+            coupling: CouplingError::of(structure, pedestrians, load_hz),
             damping_ratio,
         }
     }
 
-    /// Expected relative error of peak and RMS with `integrator` at `dt_s` against RK4 at
-    /// dt/10 (module docs): the interpolated peak's term plus the scheme's own.
+    /// Expected relative error of peak and RMS, and of the SMD body peak, with `integrator`
+    /// at `dt_s` against RK4 at dt/10 (module docs): the interpolated peak's term plus the
+    /// scheme's own (with SMD bodies, the body peak's: the deck's error plus its own).
     pub fn expected_error(&self, integrator: Integrator, dt_s: f64) -> f64 {
         let wh = |hz: f64| TAU * hz * dt_s;
         let linear = |hz: f64| wh(hz) * wh(hz) / 12.0;
         let peak = 3.0 * wh(self.frequency_hz).powi(4) / 128.0;
-        let coupling = self.coupled_hz.map_or(0.0, linear);
+        let coupling = self
+            .coupling
+            .map_or(0.0, |c| dt_s * dt_s * (c.structure_per_s2 + c.body_per_s2));
         let scheme = match integrator {
             Integrator::Rk4 => {
                 wh(self.frequency_hz).powi(4) / 144.0 / (2.0 * self.damping_ratio.max(1e-3))
