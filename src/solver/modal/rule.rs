@@ -21,7 +21,7 @@
 
 use super::Integrator;
 use crate::pedestrian::linear::{Body, LinearPedestrian, Pacing};
-use crate::structure::{Mode, ModeShape, SHAPE_DX_M, Structure};
+use crate::structure::{Mode, ModeShape, Structure};
 use nalgebra::Complex;
 use std::f64::consts::TAU;
 
@@ -114,11 +114,22 @@ impl CouplingError {
     }
 }
 
-/// Largest |φ| of `mode` along the path.
+/// Points at which [`shape_max`] reads a shape that is not tabulated.
+const SHAPE_POINTS: u32 = 1000;
+
+/// Largest |φ| of `mode` along the path: a study's tabulated shape keeps it; any other shape is
+/// read at [`SHAPE_POINTS`] + 1 points (a thousandth of the path apart, the solver's own table
+/// being far finer: tabulating that for every run would cost more than the rule).
 fn shape_max(mode: &Mode, length_m: f64) -> f64 {
     match &mode.shape {
         ModeShape::Sampled(table) => table.max_abs(),
-        shape => shape.tabulate(length_m, SHAPE_DX_M).max_abs(),
+        shape => (0..=SHAPE_POINTS)
+            .map(|i| {
+                shape
+                    .value(length_m * f64::from(i) / f64::from(SHAPE_POINTS))
+                    .abs()
+            })
+            .fold(0.0, f64::max),
     }
 }
 
@@ -145,13 +156,15 @@ fn mode_error(mode: &Mode, phi_sq: f64, bodies: &[(f64, f64, f64)], drive: f64) 
         }
         (dk, Complex::new(ki - mi * w * w, w * ci) - zs)
     };
-    let grid: Vec<(f64, Complex<f64>, Complex<f64>)> = (0..COUPLING_GRID)
-        .map(|g| {
-            let w = lo * (hi / lo).powf(g as f64 / (COUPLING_GRID - 1) as f64);
-            let (dk, k) = at(w);
-            (w, dk, k)
-        })
-        .collect();
+    let ratio = (hi / lo).powf(1.0 / (COUPLING_GRID - 1) as f64);
+    let grid: Vec<(f64, Complex<f64>, Complex<f64>)> =
+        std::iter::successors(Some(lo), |w| Some(w * ratio))
+            .take(COUPLING_GRID)
+            .map(|w| {
+                let (dk, k) = at(w);
+                (w, dk, k)
+            })
+            .collect();
     let crosses = |g: usize| {
         let sign = |g: usize| grid[g].2.re < 0.0;
         (g > 0 && sign(g - 1) != sign(g)) || (g + 1 < grid.len() && sign(g + 1) != sign(g))
