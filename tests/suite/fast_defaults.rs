@@ -53,7 +53,9 @@ fn a_user_step_beyond_the_rule_warns_with_its_error() {
 }
 
 /// The first `runs` runs of every MF/SMD scenario of `path`: the default choice against RK4
-/// at a tenth of its step, peak, RMS and 1-s running RMS at every point within the tolerance.
+/// at a tenth of its step, peak, RMS and 1-s running RMS at every point and every SMD body's
+/// peak within the tolerance (the body peak, before it was read between samples, missed it on
+/// Złotnicka's SMD runs at 5 ms: −1.1e-3).
 fn default_holds_tolerance(path: &Path, runs: u64) -> usize {
     let text = std::fs::read_to_string(path).unwrap();
     let text: String = text
@@ -98,10 +100,30 @@ fn default_holds_tolerance(path: &Path, runs: u64) -> usize {
                     duration_s,
                     record_series: false,
                 };
-                response_metrics(&solve(&structure, &pedestrians, &settings).unwrap()).unwrap()
+                let response = solve(&structure, &pedestrians, &settings).unwrap();
+                let bodies: Vec<f64> = response
+                    .pedestrians
+                    .iter()
+                    .filter_map(|p| p.body_acceleration_max_mps2)
+                    .collect();
+                (response_metrics(&response).unwrap(), bodies)
             };
-            let ours = metrics(choice.integrator, choice.dt_s);
-            let fine = metrics(Integrator::Rk4, choice.dt_s / 10.0);
+            let (ours, our_bodies) = metrics(choice.integrator, choice.dt_s);
+            let (fine, fine_bodies) = metrics(Integrator::Rk4, choice.dt_s / 10.0);
+            for (o, f) in our_bodies.iter().zip(&fine_bodies) {
+                let body = o / f - 1.0;
+                eprintln!(
+                    "{} {} run {index}: dt {} s, body peak {body:+.2e}",
+                    path.display(),
+                    sp.name,
+                    choice.dt_s
+                );
+                assert!(
+                    body.abs() <= 1e-3,
+                    "{} run {index}: body peak {body:+.2e}",
+                    sp.name
+                );
+            }
             for (o, f) in ours.iter().zip(&fine) {
                 let peak = o.a_max_mps2 / f.a_max_mps2 - 1.0;
                 let rms = o.a_rms_mps2 / f.a_rms_mps2 - 1.0;
@@ -171,21 +193,24 @@ fn shipped_default_steps(name: &str) -> Vec<f64> {
 }
 
 /// With the peak read between samples, the step follows the schemes' own errors, each at its
-/// own frequency: MF runs reach the 10 ms cap, SMD runs are held by the coupling at their body
-/// or highest mode. Before, reading the peak from the samples held Aberfeldy MF to 5 ms, its
-/// SMD runs to 2.5–4 ms and the crowd footbridge to 1.25 ms.
+/// own frequency: MF runs reach the 10 ms cap; SMD runs are held by the coupling's error on
+/// the coupled resonances and the body's own (docs/models.md "Default step"). Before, the
+/// coupling's term was (ω h)²/12 at the stiffest body or highest mode, which gave every
+/// Aberfeldy and Złotnicka SMD run 5 ms and the crowd's 2 ms and does not bound inputs that
+/// do exist (tests/suite/fast_coupling.rs).
 #[test]
-fn shipped_studies_get_larger_default_steps() {
+fn shipped_studies_get_the_default_steps_of_the_rule() {
     // MF (1.59 Hz), then the Gomez, Shahabpoor, Jiménez-Alonso, Silva and Toso bodies.
-    let mut aberfeldy = vec![0.01];
-    aberfeldy.extend([0.005; 12]);
+    let aberfeldy = [
+        0.01, 0.004, 0.004, 0.004, 0.004, 0.0025, 0.004, 0.0025, 0.0025, 0.004, 0.004, 0.004, 0.005,
+    ];
     assert_eq!(shipped_default_steps("aberfeldy-table25"), aberfeldy);
     assert_eq!(shipped_default_steps("zlotnicka-group"), [0.01, 0.005]);
     // MF: the interpolated peak at the 7.6 Hz mode and the load at 4 harmonics; SMD: the
-    // coupling at the 7.6 Hz mode.
+    // coupling at the 7.6 Hz mode, whose resonance the bodies damp.
     assert_eq!(
         shipped_default_steps("crowd-stream-montecarlo"),
-        [0.005, 0.002]
+        [0.005, 0.00125]
     );
     assert_eq!(shipped_default_steps("two-way-stream"), [0.005, 0.005]);
 }
