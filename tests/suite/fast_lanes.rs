@@ -275,3 +275,53 @@ fn a_bad_lane_width_is_refused_with_its_name() {
     assert_ne!(out.status.code(), Some(0), "{stderr}");
     assert!(stderr.contains("STRIDE_LANES=3"), "{stderr}");
 }
+
+/// Runs whose walking load is so large (walkers of about 10³⁰⁵ kg, which the solver accepts)
+/// that the response overflows mid-crossing, each at its own step, among runs that do not
+/// (MF and SMD, the default scheme at 5 ms): lanes advance a block of steps at a time, and
+/// must still report each run's first non-finite step, `BlewUp` at the scalar run's time,
+/// and the bits of the runs beside it.
+#[test]
+fn lanes_report_the_scalar_blow_up_step_wherever_it_falls_in_a_block() {
+    use crate::linear_support::{aberfeldy, group};
+    use stride::pedestrian::linear::{Body, SmdLaw};
+    let structure = aberfeldy();
+    let settings = SolverSettings {
+        dt_s: 0.005,
+        integrator: modal::Integrator::ExactQuadratic,
+        ..SolverSettings::default()
+    };
+    let masses = [
+        75.0, 1.0e305, 1.2e305, 75.0, 1.5e305, 1.3e305, 2.0e305, 80.0, 1.1e305,
+    ];
+    for smd in [false, true] {
+        let inputs: Vec<Inputs> = masses
+            .iter()
+            .enumerate()
+            .map(|(k, &mass_kg)| {
+                let fs_hz = 1.5 + 0.02 * k as f64;
+                let mut walker = group(75.0, 100, fs_hz, 1.4, 0.3, smd);
+                walker.mass_kg = mass_kg;
+                if smd {
+                    walker.body = Body::Smd(SmdLaw::SilvaPimentel2011.body(75.0, fs_hz).unwrap());
+                }
+                (structure.clone(), vec![walker], settings.clone())
+            })
+            .collect();
+        let mut blown: Vec<String> = inputs
+            .iter()
+            .filter_map(|(s, p, o)| match modal::solve(s, p, o) {
+                Err(e @ stride::solver::SolverError::BlewUp { .. }) => Some(e.to_string()),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(blown.len(), 6, "smd {smd}: {blown:?}");
+        blown.dedup();
+        assert!(
+            blown.len() >= 4,
+            "smd {smd}: too few distinct blow-up times: {blown:?}"
+        );
+        let laned = lanes_match_scalar(&inputs, &format!("blow-ups (smd {smd})"));
+        assert!(laned >= 8, "smd {smd}: only {laned} runs went in lanes");
+    }
+}

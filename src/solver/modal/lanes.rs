@@ -14,6 +14,7 @@
 
 use super::exact::{BodyPropagator, Propagator, mode_curvature, solve_near_identity};
 use super::groups::{PhaseClock, activation_order, sample_at};
+use super::lanevec::{Lanes, Mask, dot};
 use super::record::Outputs;
 use super::{Group, Integrator, LinearSystem};
 use crate::solver::error::SolverError;
@@ -72,14 +73,11 @@ pub(super) fn solve<const M: usize, const W: usize>(
     out
 }
 
-type Lanes<const W: usize> = [f64; W];
 type ModeLanes<const M: usize, const W: usize> = [Lanes<W>; M];
 
-/// Σ_i a_i b_i in lane `l`, summed as [`dot`](super::vector::dot) sums.
-#[inline(always)]
-fn dot<const M: usize, const W: usize>(a: &ModeLanes<M, W>, b: &ModeLanes<M, W>, l: usize) -> f64 {
-    (0..M).map(|i| a[i][l] * b[i][l]).sum()
-}
+/// Most steps advanced between two bookkeeping passes: the inputs of a block's steps are
+/// sampled ahead into arrays of this length per group slot.
+const BLOCK: usize = 64;
 
 /// The SMD bodies of one group slot, one per lane, with their propagators.
 struct Bodies<const W: usize> {
@@ -99,18 +97,20 @@ struct Bodies<const W: usize> {
     beta: Lanes<W>,
 }
 
-/// The k-th group to enter in each lane.
+/// The k-th group to enter in each lane, with its inputs over the current block.
 struct Slot<'a, const M: usize, const W: usize> {
     group: [&'a Group; W],
     /// Position of the group in its run's input.
     index: [usize; W],
     clock: [PhaseClock; W],
     /// Whether the group is in its lane's active set.
-    present: [bool; W],
-    phi: [ModeLanes<M, W>; 3],
-    force: [Lanes<W>; 3],
-    on_start: [bool; W],
-    on_end: [bool; W],
+    present: Mask<W>,
+    /// φ per mode, the load and whether the group is on, at the block's samples (0 its start,
+    /// j + 1 the end of its step j); zero where the group is not in its lane's active set, so
+    /// that it adds exactly nothing to that lane's sums.
+    phi: Vec<ModeLanes<M, W>>,
+    force: Vec<Lanes<W>>,
+    on: Vec<Mask<W>>,
     body: Option<Bodies<W>>,
 }
 
@@ -124,21 +124,22 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
         let props: [Option<BodyPropagator>; W] =
             std::array::from_fn(|l| coefficients[l].map(|c| BodyPropagator::new(&c, h)));
         let coefficient = |f: fn(&super::BodyCoefficients) -> f64| -> Lanes<W> {
-            std::array::from_fn(|l| coefficients[l].as_ref().map_or(0.0, f))
+            Lanes::from_fn(|l| coefficients[l].as_ref().map_or(0.0, f))
         };
         let bp = |f: fn(&BodyPropagator) -> f64| -> Lanes<W> {
-            std::array::from_fn(|l| props[l].as_ref().map_or(0.0, f))
+            Lanes::from_fn(|l| props[l].as_ref().map_or(0.0, f))
         };
+        let zero = Lanes::splat(0.0);
         let body = group[0].body.map(|_| Bodies {
             c: coefficient(|b| b.damping_n_s_per_m),
             k: coefficient(|b| b.stiffness_n_per_m),
             inv_m: coefficient(|b| 1.0 / b.mass_kg),
-            u: [0.0; W],
-            w: [0.0; W],
-            su: [0.0; W],
-            sw: [0.0; W],
-            forcing: [0.0; W],
-            max: [0.0; W],
+            u: zero,
+            w: zero,
+            su: zero,
+            sw: zero,
+            forcing: zero,
+            max: zero,
             e: [
                 [bp(|p| p.step.e[0][0]), bp(|p| p.step.e[0][1])],
                 [bp(|p| p.step.e[1][0]), bp(|p| p.step.e[1][1])],
@@ -153,28 +154,19 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
             index,
             clock: std::array::from_fn(|l| PhaseClock::at(group[l], 0, half)),
             present: [false; W],
-            phi: [[[0.0; W]; M]; 3],
-            force: [[0.0; W]; 3],
-            on_start: [false; W],
-            on_end: [false; W],
+            phi: vec![[zero; M]; BLOCK + 1],
+            force: vec![zero; BLOCK + 1],
+            on: vec![[false; W]; BLOCK + 1],
             body,
         }
     }
 
-    /// The group enters lane `l`'s active set at half step `k`, its body at rest, its inputs
-    /// sampled at the step start.
+    /// The group enters lane `l`'s active set at half step `k` (a block's start), its body at
+    /// rest, its inputs sampled there.
     fn enter(&mut self, l: usize, k: u64, half: f64, model: &LinearSystem) {
         let g = self.group[l];
         self.present[l] = true;
         self.clock[l] = PhaseClock::at(g, k, half);
-        for phi in &mut self.phi {
-            for p in phi.iter_mut() {
-                p[l] = 0.0;
-            }
-        }
-        for f in &mut self.force {
-            f[l] = 0.0;
-        }
         if let Some(b) = &mut self.body {
             for x in [
                 &mut b.u,
@@ -184,38 +176,118 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
                 &mut b.forcing,
                 &mut b.max,
             ] {
-                x[l] = 0.0;
+                x.0[l] = 0.0;
             }
         }
-        self.on_start[l] = self.sample(0, l, half, model);
-        self.on_end[l] = false;
+        let mut phi = [0.0; M];
+        let (on, force) = sample_at(g, &self.clock[l], half, &model.modes, &mut phi);
+        self.store(0, l, &phi, force, on);
     }
 
-    /// Fill input `slot` of lane `l` at its clock's half step; whether the group is on.
+    /// The group leaves lane `l`'s active set at a block's start: its inputs there become
+    /// zero.
+    fn retire(&mut self, l: usize) {
+        self.present[l] = false;
+        self.store(0, l, &[0.0; M], 0.0, false);
+    }
+
     #[inline(always)]
-    fn sample(&mut self, slot: usize, l: usize, half: f64, model: &LinearSystem) -> bool {
-        let mut phi = [0.0; M];
-        let (on, force) = sample_at(self.group[l], &self.clock[l], half, &model.modes, &mut phi);
-        for (p, v) in self.phi[slot].iter_mut().zip(phi) {
-            p[l] = v;
+    fn store(&mut self, at: usize, l: usize, phi: &[f64; M], force: f64, on: bool) {
+        for (p, v) in self.phi[at].iter_mut().zip(phi) {
+            p.0[l] = *v;
         }
-        self.force[slot][l] = force;
-        on
+        self.force[at].0[l] = force;
+        self.on[at][l] = on;
+    }
+
+    /// Sample the ends of the next `n` steps (and, with `QUADRATIC`, their middles), as the
+    /// scalar loop's active group does step by step, in the lanes where the group is in the
+    /// active set of a `live` lane (zero elsewhere); add its load curvature over each step to
+    /// `delta`. A lane at a time, so that its clock and its shape samples stay in registers
+    /// and its table reads run in one direction.
+    fn sample_block<const QUADRATIC: bool>(
+        &mut self,
+        models: &[&LinearSystem; W],
+        live: &Mask<W>,
+        n: usize,
+        half: f64,
+        delta: &mut [ModeLanes<M, W>],
+    ) {
+        let Slot {
+            group,
+            clock,
+            present,
+            phi,
+            force,
+            on,
+            ..
+        } = self;
+        let (start_phi, phi) = phi.split_at_mut(1);
+        let (start_force, force) = force.split_at_mut(1);
+        let (phi, force, on) = (&mut phi[..n], &mut force[..n], &mut on[1..=n]);
+        for l in 0..W {
+            if !(present[l] && live[l]) {
+                for ((p, f), o) in phi.iter_mut().zip(force.iter_mut()).zip(on.iter_mut()) {
+                    for p in p.iter_mut() {
+                        p.0[l] = 0.0;
+                    }
+                    f.0[l] = 0.0;
+                    o[l] = false;
+                }
+                continue;
+            }
+            let (g, clock, modes) = (group[l], &mut clock[l], &models[l].modes[..]);
+            let mut p0: [f64; M] = std::array::from_fn(|i| start_phi[0][i].0[l]);
+            let mut f0 = start_force[0].0[l];
+            for (((p, f), o), d) in phi
+                .iter_mut()
+                .zip(force.iter_mut())
+                .zip(on.iter_mut())
+                .zip(delta.iter_mut())
+            {
+                let mut pm = [0.0; M];
+                let mut fm = 0.0;
+                clock.advance(g, half);
+                if QUADRATIC {
+                    fm = sample_at(g, clock, half, modes, &mut pm).1;
+                }
+                clock.advance(g, half);
+                let mut p1 = [0.0; M];
+                let (is_on, f1) = sample_at(g, clock, half, modes, &mut p1);
+                for (p, v) in p.iter_mut().zip(p1) {
+                    p.0[l] = v;
+                }
+                f.0[l] = f1;
+                o[l] = is_on;
+                if QUADRATIC {
+                    for i in 0..M {
+                        d[i].0[l] += pm[i] * fm - 0.5 * (p0[i] * f0 + p1[i] * f1);
+                    }
+                }
+                (p0, f0) = (p1, f1);
+            }
+        }
+    }
+
+    /// The block's last samples become the next block's first.
+    fn carry(&mut self, n: usize) {
+        self.phi[0] = self.phi[n];
+        self.force[0] = self.force[n];
+        self.on[0] = self.on[n];
     }
 
     fn body_max(&self, l: usize) -> Option<f64> {
-        self.body.as_ref().map(|b| b.max[l])
+        self.body.as_ref().map(|b| b.max.0[l])
     }
 }
 
 /// A lane's own bookkeeping: its run, its active set's feed, its outputs.
-struct Lane<'a, const M: usize> {
+struct Lane<'a> {
     model: &'a LinearSystem,
     steps: usize,
     /// Slots not yet entered start here.
     next: usize,
     retire_after_s: f64,
-    point_phi: Vec<[f64; M]>,
     accelerations: Vec<Vec<f64>>,
     body_max: Vec<Option<f64>>,
     done: bool,
@@ -248,10 +320,10 @@ impl<const M: usize, const W: usize> Modes<M, W> {
             std::array::from_fn(|i| mode_curvature(&lanes[l].model.modes[i], quadratic, h))
         });
         let of = |f: &dyn Fn(&Propagator) -> f64| -> ModeLanes<M, W> {
-            std::array::from_fn(|i| std::array::from_fn(|l| f(&props[l][i])))
+            std::array::from_fn(|i| Lanes::from_fn(|l| f(&props[l][i])))
         };
         let mode = |f: &dyn Fn(&super::ModeCoefficients) -> f64| -> ModeLanes<M, W> {
-            std::array::from_fn(|i| std::array::from_fn(|l| f(&lanes[l].model.modes[i])))
+            std::array::from_fn(|i| Lanes::from_fn(|l| f(&lanes[l].model.modes[i])))
         };
         Modes {
             e00: of(&|p| p.e[0][0]),
@@ -262,8 +334,8 @@ impl<const M: usize, const W: usize> Modes<M, W> {
             g0v: of(&|p| p.g0[1]),
             g1y: of(&|p| p.g1[0]),
             g1v: of(&|p| p.g1[1]),
-            cy: std::array::from_fn(|i| std::array::from_fn(|l| curvature[l][i][0])),
-            cv: std::array::from_fn(|i| std::array::from_fn(|l| curvature[l][i][1])),
+            cy: std::array::from_fn(|i| Lanes::from_fn(|l| curvature[l][i][0])),
+            cv: std::array::from_fn(|i| Lanes::from_fn(|l| curvature[l][i][1])),
             inv_mass: mode(&|m| 1.0 / m.mass_kg),
             damping: mode(&|m| m.damping_n_s_per_m / m.mass_kg),
             stiffness: mode(&|m| m.stiffness_n_per_m / m.mass_kg),
@@ -271,231 +343,157 @@ impl<const M: usize, const W: usize> Modes<M, W> {
     }
 }
 
-/// The lane form of the exact step loop (module docs).
+/// The modal state of every lane.
+struct State<const M: usize, const W: usize> {
+    y: ModeLanes<M, W>,
+    v: ModeLanes<M, W>,
+}
+
+/// What the step recurrence of one block reads besides the slots: the response points'
+/// shapes (zero past a lane's own points), the walking load's curvature response per step
+/// (quadratic hold), and which lanes have a body in their active set.
+struct BlockInputs<'b, const M: usize, const W: usize> {
+    point_phi: &'b [ModeLanes<M, W>],
+    bend_y: &'b [ModeLanes<M, W>],
+    bend_v: &'b [ModeLanes<M, W>],
+    coupled: Mask<W>,
+}
+
+/// The lane form of the exact step loop (module docs), a block of steps at a time: the
+/// active sets change only between blocks, so a block's inputs are sampled ahead and its
+/// step recurrence runs branch-free over the lanes.
 fn step_loop<const M: usize, const W: usize, const QUADRATIC: bool>(
     lanes: [&LaneRun<'_>; W],
 ) -> Vec<Result<Outputs, SolverError>> {
     let h = lanes[0].model.dt_s;
     let half = 0.5 * h;
     let md = Modes::<M, W>::new(&lanes, h, QUADRATIC);
+    let models: [&LinearSystem; W] = std::array::from_fn(|l| lanes[l].model);
     let orders: Vec<Vec<usize>> = lanes
         .iter()
         .map(|r| activation_order(&r.model.groups))
         .collect();
-    let slots_n = orders[0].len();
-    let mut slots: Vec<Slot<'_, M, W>> = (0..slots_n)
+    let mut slots: Vec<Slot<'_, M, W>> = (0..orders[0].len())
         .map(|at| Slot::new(&lanes, &orders, at, h))
         .collect();
-    let mut book: Vec<Lane<'_, M>> = lanes
+    let mut book: Vec<Lane<'_>> = lanes
         .iter()
         .map(|r| Lane {
             model: r.model,
             steps: r.steps,
             next: 0,
             retire_after_s: f64::INFINITY,
-            point_phi: r
-                .model
-                .point_phi
-                .iter()
-                .map(|phi| std::array::from_fn(|i| phi[i]))
-                .collect(),
             accelerations: vec![Vec::with_capacity(r.steps + 1); r.model.point_names.len()],
             body_max: r.model.groups.iter().map(|g| g.body.map(|_| 0.0)).collect(),
             done: false,
             error: None,
         })
         .collect();
-    let steps_max = lanes.iter().map(|r| r.steps).max().unwrap_or(0);
-    let zeros = [[0.0; W]; M];
-    let (mut y, mut v, mut ydd) = (zeros, zeros, zeros);
-    let (mut ys, mut vs) = (zeros, zeros);
-    for step in 0..=steps_max {
-        let k = 2 * step as u64;
-        let t_s = k as f64 * half;
+    let points = lanes
+        .iter()
+        .map(|r| r.model.point_phi.len())
+        .max()
+        .unwrap_or(0);
+    let point_phi: Vec<ModeLanes<M, W>> = (0..points)
+        .map(|p| {
+            std::array::from_fn(|i| {
+                Lanes::from_fn(|l| lanes[l].model.point_phi.get(p).map_or(0.0, |v| v[i]))
+            })
+        })
+        .collect();
+    let zeros = [Lanes::splat(0.0); M];
+    let mut state = State { y: zeros, v: zeros };
+    let mut delta = vec![zeros; BLOCK];
+    let mut bend_v = vec![zeros; BLOCK];
+    let mut recorded = vec![Lanes::splat(0.0); BLOCK * points];
+    let mut lo = 0;
+    let mut s0 = 0;
+    loop {
+        let live: Mask<W> = std::array::from_fn(|l| !book[l].done);
+        if !live.contains(&true) {
+            break;
+        }
+        let k = 2 * s0 as u64;
+        let mut s1 = s0 + BLOCK;
         for (l, lane) in book.iter_mut().enumerate() {
             if lane.done {
                 continue;
             }
             update(lane, &mut slots, l, k, half);
+            s1 = s1.min(next_change(lane, &slots, l, s0, s1, half));
         }
-        let mut q = zeros;
-        for slot in &mut slots {
-            for l in 0..W {
-                let mut f_n = slot.force[0][l];
-                if let Some(b) = &mut slot.body {
-                    let us = dot(&slot.phi[0], &y, l);
-                    let vs = dot(&slot.phi[0], &v, l);
-                    let f_int = b.c[l] * (b.w[l] - vs) + b.k[l] * (b.u[l] - us);
-                    if slot.on_start[l] {
-                        b.max[l] = b.max[l].max((f_int * b.inv_m[l]).abs());
-                    }
-                    b.forcing[l] = (b.c[l] * vs + b.k[l] * us) * b.inv_m[l];
-                    f_n += f_int;
-                }
-                if slot.present[l] {
-                    for (q, p) in q.iter_mut().zip(&slot.phi[0]) {
-                        q[l] += p[l] * f_n;
-                    }
+        let n = s1 - s0;
+        let hi = book
+            .iter()
+            .filter(|b| !b.done)
+            .map(|b| b.next)
+            .max()
+            .unwrap_or(0);
+        while lo < hi
+            && book
+                .iter()
+                .enumerate()
+                .all(|(l, b)| b.done || (lo < b.next && !slots[lo].present[l]))
+        {
+            lo += 1;
+        }
+        let active = &mut slots[lo..hi.max(lo)];
+        let coupled: Mask<W> = std::array::from_fn(|l| {
+            live[l] && active.iter().any(|s| s.body.is_some() && s.present[l])
+        });
+        if QUADRATIC {
+            delta[..n].fill(zeros);
+        }
+        for slot in active.iter_mut() {
+            slot.sample_block::<QUADRATIC>(&models, &live, n, half, &mut delta);
+        }
+        if QUADRATIC {
+            for (d, bv) in delta[..n].iter_mut().zip(&mut bend_v[..n]) {
+                for i in 0..M {
+                    let scaled = d[i] * md.inv_mass[i];
+                    bv[i] = md.cv[i] * scaled;
+                    d[i] = md.cy[i] * scaled;
                 }
             }
         }
-        for i in 0..M {
-            for l in 0..W {
-                q[i][l] *= md.inv_mass[i][l];
-                ydd[i][l] = q[i][l] - md.damping[i][l] * v[i][l] - md.stiffness[i][l] * y[i][l];
-            }
-        }
+        let inputs = BlockInputs {
+            point_phi: &point_phi,
+            bend_y: &delta,
+            bend_v: &bend_v,
+            coupled,
+        };
+        let finite =
+            advance_block::<M, W, QUADRATIC>(active, &md, &inputs, &mut state, n, &mut recorded);
         for (l, lane) in book.iter_mut().enumerate() {
             if lane.done {
                 continue;
             }
-            for (acc, phi) in lane.accelerations.iter_mut().zip(&lane.point_phi) {
-                acc.push((0..M).map(|i| phi[i] * ydd[i][l]).sum());
-            }
-            if step == lane.steps {
+            let checked = n.min(lane.steps - s0);
+            if finite[l] < checked {
+                let at = 2 * (s0 + finite[l]) as u64;
+                lane.error = Some(SolverError::BlewUp {
+                    t_s: at as f64 * half + h,
+                });
                 lane.done = true;
-                for slot in &slots {
+                continue;
+            }
+            let written = n.min(lane.steps + 1 - s0);
+            for (p, acc) in lane.accelerations.iter_mut().enumerate() {
+                acc.extend((0..written).map(|j| recorded[j * points + p].0[l]));
+            }
+            if s1 > lane.steps {
+                lane.done = true;
+                for slot in active.iter() {
                     if slot.present[l] {
                         lane.body_max[slot.index[l]] = slot.body_max(l);
                     }
                 }
             }
         }
-        if step == steps_max {
-            break;
+        for slot in active.iter_mut() {
+            slot.carry(n);
         }
-        for i in 0..M {
-            for l in 0..W {
-                ys[i][l] = md.e00[i][l] * y[i][l] + md.e01[i][l] * v[i][l] + md.g0y[i][l] * q[i][l];
-                vs[i][l] = md.e10[i][l] * y[i][l] + md.e11[i][l] * v[i][l] + md.g0v[i][l] * q[i][l];
-            }
-        }
-        q = zeros;
-        let mut coupling = [[[0.0; W]; M]; M];
-        let mut coupled = [false; W];
-        if QUADRATIC {
-            let mut delta = zeros;
-            for slot in &mut slots {
-                for (l, lane) in book.iter().enumerate() {
-                    if !slot.present[l] || lane.done {
-                        continue;
-                    }
-                    let g = slot.group[l];
-                    slot.clock[l].advance(g, half);
-                    slot.sample(1, l, half, lane.model);
-                    slot.clock[l].advance(g, half);
-                    slot.on_end[l] = slot.sample(2, l, half, lane.model);
-                    let [p0, pm, p1] = &slot.phi;
-                    let [f0, fm, f1] = &slot.force;
-                    for i in 0..M {
-                        delta[i][l] +=
-                            pm[i][l] * fm[l] - 0.5 * (p0[i][l] * f0[l] + p1[i][l] * f1[l]);
-                    }
-                }
-            }
-            for i in 0..M {
-                for l in 0..W {
-                    delta[i][l] *= md.inv_mass[i][l];
-                    ys[i][l] += md.cy[i][l] * delta[i][l];
-                    vs[i][l] += md.cv[i][l] * delta[i][l];
-                }
-            }
-        }
-        for slot in &mut slots {
-            if !QUADRATIC {
-                for (l, lane) in book.iter().enumerate() {
-                    if !slot.present[l] || lane.done {
-                        continue;
-                    }
-                    let g = slot.group[l];
-                    slot.clock[l].advance(g, half);
-                    slot.clock[l].advance(g, half);
-                    slot.on_end[l] = slot.sample(2, l, half, lane.model);
-                }
-            }
-            for l in 0..W {
-                let phi = &slot.phi[2];
-                let mut f_n = slot.force[2][l];
-                if let Some(b) = &mut slot.body {
-                    coupled[l] |= slot.present[l];
-                    let q0 = b.forcing[l];
-                    b.su[l] = b.e[0][0][l] * b.u[l] + b.e[0][1][l] * b.w[l] + b.g0[0][l] * q0;
-                    b.sw[l] = b.e[1][0][l] * b.u[l] + b.e[1][1][l] * b.w[l] + b.g0[1][l] * q0;
-                    f_n += b.c[l] * b.sw[l]
-                        + b.k[l] * b.su[l]
-                        + b.alpha[l] * dot(phi, &vs, l)
-                        + b.beta[l] * dot(phi, &ys, l);
-                    if slot.present[l] {
-                        for i in 0..M {
-                            for kk in 0..M {
-                                coupling[i][kk][l] += phi[i][l]
-                                    * phi[kk][l]
-                                    * (b.alpha[l] * md.g1v[kk][l] + b.beta[l] * md.g1y[kk][l]);
-                            }
-                        }
-                    }
-                }
-                if slot.present[l] {
-                    for (q, p) in q.iter_mut().zip(phi) {
-                        q[l] += p[l] * f_n;
-                    }
-                }
-            }
-        }
-        for i in 0..M {
-            for l in 0..W {
-                q[i][l] *= md.inv_mass[i][l];
-                for c in &mut coupling[i] {
-                    c[l] *= md.inv_mass[i][l];
-                }
-            }
-        }
-        for l in 0..W {
-            if !coupled[l] {
-                continue;
-            }
-            if M == 1 {
-                q[0][l] *= 1.0 / (1.0 - coupling[0][0][l]);
-            } else {
-                let mut a = [0.0; 9];
-                for (at, a) in a.iter_mut().take(M * M).enumerate() {
-                    *a = coupling[at / M][at % M][l];
-                }
-                let mut b: [f64; M] = std::array::from_fn(|i| q[i][l]);
-                solve_near_identity(&mut a[..M * M], &mut b);
-                for (q, b) in q.iter_mut().zip(b) {
-                    q[l] = b;
-                }
-            }
-        }
-        for i in 0..M {
-            for l in 0..W {
-                y[i][l] = ys[i][l] + md.g1y[i][l] * q[i][l];
-                v[i][l] = vs[i][l] + md.g1v[i][l] * q[i][l];
-            }
-        }
-        for slot in &mut slots {
-            if let Some(b) = &mut slot.body {
-                let phi = &slot.phi[2];
-                for l in 0..W {
-                    let q1 = (b.c[l] * dot(phi, &v, l) + b.k[l] * dot(phi, &y, l)) * b.inv_m[l];
-                    b.u[l] = b.su[l] + b.g1[0][l] * q1;
-                    b.w[l] = b.sw[l] + b.g1[1][l] * q1;
-                }
-            }
-            slot.phi.swap(0, 2);
-            slot.force.swap(0, 2);
-            slot.on_start = slot.on_end;
-        }
-        for (l, lane) in book.iter_mut().enumerate() {
-            if lane.done {
-                continue;
-            }
-            if !(0..M).all(|i| y[i][l].is_finite()) || !(0..M).all(|i| v[i][l].is_finite()) {
-                lane.error = Some(SolverError::BlewUp { t_s: t_s + h });
-                lane.done = true;
-            }
-        }
+        s0 = s1;
     }
     book.into_iter()
         .map(|lane| match lane.error {
@@ -508,11 +506,150 @@ fn step_loop<const M: usize, const W: usize, const QUADRATIC: bool>(
         .collect()
 }
 
+/// Advance every lane `n` steps from `state`, as the scalar exact loop steps its run: the
+/// slots' inputs are those of [`Slot::sample_block`]. Each step's accelerations at the
+/// points go to `recorded` (`points` per step); returns, per lane, how many steps in a row
+/// from the block's start ended with a finite state (a non-finite state stays non-finite,
+/// since it meets only additions and multiplications).
+#[inline(always)]
+fn advance_block<const M: usize, const W: usize, const QUADRATIC: bool>(
+    slots: &mut [Slot<'_, M, W>],
+    md: &Modes<M, W>,
+    inputs: &BlockInputs<'_, M, W>,
+    state: &mut State<M, W>,
+    n: usize,
+    recorded: &mut [Lanes<W>],
+) -> [usize; W] {
+    let zeros = [Lanes::splat(0.0); M];
+    let points = inputs.point_phi.len();
+    let State { y, v } = state;
+    let mut finite = [0usize; W];
+    for j in 0..n {
+        let mut q = zeros;
+        for slot in slots.iter_mut() {
+            let (phi, force) = (&slot.phi[j], slot.force[j]);
+            match &mut slot.body {
+                Some(b) => {
+                    let us = dot(phi, y);
+                    let vs = dot(phi, v);
+                    let f_int = b.c * (b.w - vs) + b.k * (b.u - us);
+                    b.max = b
+                        .max
+                        .select(&slot.on[j], b.max.max((f_int * b.inv_m).abs()));
+                    b.forcing = (b.c * vs + b.k * us) * b.inv_m;
+                    let f_n = force + f_int;
+                    for i in 0..M {
+                        q[i] += phi[i] * f_n;
+                    }
+                }
+                None => {
+                    for i in 0..M {
+                        q[i] += phi[i] * force;
+                    }
+                }
+            }
+        }
+        let mut ydd = zeros;
+        for i in 0..M {
+            q[i] *= md.inv_mass[i];
+            ydd[i] = q[i] - md.damping[i] * v[i] - md.stiffness[i] * y[i];
+        }
+        for (p, phi) in inputs.point_phi.iter().enumerate() {
+            recorded[j * points + p] = dot(phi, &ydd);
+        }
+        let (mut ys, mut vs) = (zeros, zeros);
+        for i in 0..M {
+            ys[i] = md.e00[i] * y[i] + md.e01[i] * v[i] + md.g0y[i] * q[i];
+            vs[i] = md.e10[i] * y[i] + md.e11[i] * v[i] + md.g0v[i] * q[i];
+            if QUADRATIC {
+                ys[i] += inputs.bend_y[j][i];
+                vs[i] += inputs.bend_v[j][i];
+            }
+        }
+        let mut q = zeros;
+        let mut coupling = [zeros; M];
+        for slot in slots.iter_mut() {
+            let (phi, force) = (&slot.phi[j + 1], slot.force[j + 1]);
+            match &mut slot.body {
+                Some(b) => {
+                    let q0 = b.forcing;
+                    b.su = b.e[0][0] * b.u + b.e[0][1] * b.w + b.g0[0] * q0;
+                    b.sw = b.e[1][0] * b.u + b.e[1][1] * b.w + b.g0[1] * q0;
+                    let f_n = force
+                        + (b.c * b.sw
+                            + b.k * b.su
+                            + b.alpha * dot(phi, &vs)
+                            + b.beta * dot(phi, &ys));
+                    for i in 0..M {
+                        for kk in 0..M {
+                            coupling[i][kk] +=
+                                phi[i] * phi[kk] * (b.alpha * md.g1v[kk] + b.beta * md.g1y[kk]);
+                        }
+                        q[i] += phi[i] * f_n;
+                    }
+                }
+                None => {
+                    for i in 0..M {
+                        q[i] += phi[i] * force;
+                    }
+                }
+            }
+        }
+        for i in 0..M {
+            q[i] *= md.inv_mass[i];
+            for c in &mut coupling[i] {
+                *c *= md.inv_mass[i];
+            }
+        }
+        if M == 1 {
+            let solved = q[0] * (Lanes::splat(1.0) - coupling[0][0]).recip();
+            q[0] = q[0].select(&inputs.coupled, solved);
+        } else {
+            for l in 0..W {
+                if !inputs.coupled[l] {
+                    continue;
+                }
+                let mut a = [0.0; 9];
+                for (at, a) in a.iter_mut().take(M * M).enumerate() {
+                    *a = coupling[at / M][at % M].0[l];
+                }
+                let mut b: [f64; M] = std::array::from_fn(|i| q[i].0[l]);
+                solve_near_identity(&mut a[..M * M], &mut b);
+                for (q, b) in q.iter_mut().zip(b) {
+                    q.0[l] = b;
+                }
+            }
+        }
+        for i in 0..M {
+            y[i] = ys[i] + md.g1y[i] * q[i];
+            v[i] = vs[i] + md.g1v[i] * q[i];
+        }
+        for slot in slots.iter_mut() {
+            if let Some(b) = &mut slot.body {
+                let phi = &slot.phi[j + 1];
+                let q1 = (b.c * dot(phi, v) + b.k * dot(phi, y)) * b.inv_m;
+                b.u = b.su + b.g1[0] * q1;
+                b.w = b.sw + b.g1[1] * q1;
+            }
+        }
+        let mut ok = [true; W];
+        for i in 0..M {
+            for ((ok, y), v) in ok.iter_mut().zip(y[i].is_finite()).zip(v[i].is_finite()) {
+                *ok &= y & v;
+            }
+        }
+        for (finite, ok) in finite.iter_mut().zip(ok) {
+            *finite += usize::from(ok);
+        }
+    }
+    finite
+}
+
 /// Make lane `l`'s active set that of the step starting at half step `k`, as
 /// [`ActiveSet::update`](super::groups::ActiveSet::update) does: retire the groups that left
 /// before its start, let in those that enter by its end.
 fn update<const M: usize, const W: usize>(
-    lane: &mut Lane<'_, M>,
+    lane: &mut Lane<'_>,
     slots: &mut [Slot<'_, M, W>],
     l: usize,
     k: u64,
@@ -528,8 +665,8 @@ fn update<const M: usize, const W: usize>(
             if slot.group[l].off_s >= t_s {
                 retire_after_s = retire_after_s.min(slot.group[l].off_s);
             } else {
-                slot.present[l] = false;
                 lane.body_max[slot.index[l]] = slot.body_max(l);
+                slot.retire(l);
             }
         }
         lane.retire_after_s = retire_after_s;
@@ -542,4 +679,36 @@ fn update<const M: usize, const W: usize>(
         lane.retire_after_s = lane.retire_after_s.min(slot.group[l].off_s);
         lane.next += 1;
     }
+}
+
+/// The first step after `s0`, and before `limit`, at which [`update`] would change lane `l`'s
+/// active set, or at which the lane has recorded its last sample; `limit` if none.
+fn next_change<const M: usize, const W: usize>(
+    lane: &Lane<'_>,
+    slots: &[Slot<'_, M, W>],
+    l: usize,
+    s0: usize,
+    limit: usize,
+    half: f64,
+) -> usize {
+    let mut end = limit.min(lane.steps + 1);
+    if let Some(slot) = slots.get(lane.next) {
+        let on_s = slot.group[l].on_s;
+        end = first(s0 + 1, end, |s| on_s <= (2 * s as u64 + 2) as f64 * half);
+    }
+    let retire_after_s = lane.retire_after_s;
+    first(s0 + 1, end, |s| {
+        retire_after_s < (2 * s as u64) as f64 * half
+    })
+}
+
+/// The first step in `from..to` at which `holds` (false, then true from some step on), else
+/// `to`.
+fn first(from: usize, to: usize, holds: impl Fn(usize) -> bool) -> usize {
+    let (mut a, mut b) = (from, to);
+    while a < b {
+        let m = a + (b - a) / 2;
+        if holds(m) { b = m } else { a = m + 1 }
+    }
+    a
 }

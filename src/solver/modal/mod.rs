@@ -16,6 +16,7 @@
 mod exact;
 mod groups;
 mod lanes;
+mod lanevec;
 mod record;
 mod rk4;
 pub mod rule;
