@@ -14,7 +14,8 @@
 //! - Lanes: 8 Aberfeldy crossings (MF, and SMD) with their own f_s and mass, solved one by
 //!   one (`lanes_<case>_scalar`) and together in lanes of 4 and 8 (`lanes_<case>_w4`,
 //!   `_w8`), with the default scheme; the bench also prints ns per 1 ms crossing-step of
-//!   each, beside RK4 at 1 ms, with the ratios measured in the same run.
+//!   each, beside RK4 at 1 ms, with the ratios measured in the same run, in this thread's
+//!   CPU time (so that other work on a shared machine does not count).
 //! - A crowd on Aberfeldy: 100 pedestrians (MF and SMD alternating) arriving about every 3 s,
 //!   ≈ 15 on the structure at a time, 345 s: the per-step cost should follow the ≈ 15 on the
 //!   structure, not the 100 created.
@@ -119,13 +120,34 @@ fn eight(smd: bool) -> Vec<Vec<LinearPedestrian>> {
         .collect()
 }
 
-/// Best of `n` wall times of `f`, s.
+/// This thread's time on a CPU so far, s, from `/proc/thread-self/schedstat` (Linux; None
+/// elsewhere). On a machine shared with other work, wall time counts their share too.
+fn cpu_s() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
+/// Best of `n` times of one call of `f`, s: each sample repeats `f` for about 0.2 s (the CPU
+/// time counter moves at scheduler ticks) and counts this thread's CPU time where the system
+/// gives it, else wall time.
 fn best_of(n: usize, mut f: impl FnMut()) -> f64 {
+    let t = Instant::now();
+    f();
+    let reps = (0.2 / t.elapsed().as_secs_f64().max(1e-6))
+        .ceil()
+        .clamp(1.0, 1e4) as usize;
     (0..n)
         .map(|_| {
-            let t = Instant::now();
-            f();
-            t.elapsed().as_secs_f64()
+            let (cpu, wall) = (cpu_s(), Instant::now());
+            for _ in 0..reps {
+                f();
+            }
+            let s = match (cpu, cpu_s()) {
+                (Some(a), Some(b)) => b - a,
+                _ => wall.elapsed().as_secs_f64(),
+            };
+            s / reps as f64
         })
         .fold(f64::INFINITY, f64::min)
 }
@@ -135,7 +157,7 @@ fn lanes(c: &mut Criterion) {
     let mut bench = c.benchmark_group("lanes");
     bench.sample_size(10);
     let mut table = String::from(
-        "ns per 1 ms crossing-step (best of 5, this run): case | RK4 1 ms | default scalar | lanes 4 | lanes 8 | default vs RK4 | lanes 4 vs scalar | lanes 8 vs scalar\n",
+        "ns per 1 ms crossing-step (best of 5, thread CPU time, this run): case | RK4 1 ms | default scalar | lanes 4 | lanes 8 | default vs RK4 | lanes 4 vs scalar | lanes 8 vs scalar\n",
     );
     for (name, smd) in [("mf", false), ("smd", true)] {
         let runs = eight(smd);
