@@ -17,6 +17,7 @@ pub mod crest;
 mod exact;
 mod groups;
 mod lanes;
+mod lanevec;
 mod record;
 mod rk4;
 pub mod rule;
