@@ -83,6 +83,12 @@ impl HarmonicSum {
         }
     }
 
+    /// The static part and the terms (DLF_i cos θ_i, DLF_i sin θ_i), for a solver that
+    /// evaluates many walkers' sums side by side with the same operations as [`Self::factor`].
+    pub fn parts(&self) -> (f64, &[(f64, f64)]) {
+        (self.mean, &self.terms)
+    }
+
     /// 1 + Σ_i DLF_i sin(i φ − θ_i) given (sin φ, cos φ); multiple angles by the Chebyshev
     /// recurrence sin((i+1)φ) = 2 cos φ sin(iφ) − sin((i−1)φ), likewise for cos.
     #[inline]

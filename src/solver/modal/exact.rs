@@ -13,9 +13,9 @@
 //! forcings, where Q (O(h) small, from the bodies only) depends on φ alone: the state enters
 //! the step through a few multiply-adds, which is what makes this faster than RK4.
 
-use super::groups::{ActiveGroup, ActiveSet};
+use super::crowd::Crowd;
 use super::record::{Outputs, PointRecorder};
-use super::vector::{ModeVector, dot};
+use super::vector::ModeVector;
 use super::{BodyCoefficients, LinearSystem, ModeCoefficients};
 use crate::solver::error::SolverError;
 use crate::solver::response::SeriesSink;
@@ -116,15 +116,6 @@ impl BodyPropagator {
     }
 }
 
-/// The exact scheme's part of an SMD body's state.
-#[derive(Clone, Copy, Debug, Default)]
-pub(super) struct ExactBody {
-    /// The body's forcing (c_p u̇_s + k_p u_s)/m_p at the step start, m/s².
-    forcing_mps2: f64,
-    /// The body's step propagator, made on first use.
-    propagator: Option<BodyPropagator>,
-}
-
 /// The mode propagators as mode vectors.
 struct ModePropagators<V> {
     e00: V,
@@ -177,107 +168,6 @@ impl<V: ModeVector> ModePropagators<V> {
             *y = ys + gy * q;
             *v = vs + gv * q;
         }
-    }
-}
-
-impl<V: ModeVector> ActiveGroup<'_, V, ExactBody> {
-    /// Add this group's forcing at the step start to `load` (N, per mode) from the state
-    /// (y, v); keep the body's own forcing and its |ü_p|.
-    #[inline(always)]
-    fn start_forcing(&mut self, y: &V, v: &V, load: &mut V) {
-        let phi = &self.phi[0];
-        let mut f_n = self.force_n[0];
-        if let Some(b) = &mut self.body {
-            let us = dot(phi, y);
-            let vs = dot(phi, v);
-            let f_int = b.damping_n_s_per_m * (b.w_mps - vs) + b.stiffness_n_per_m * (b.u_m - us);
-            if self.on_at_start {
-                b.max_acceleration_mps2 = b
-                    .max_acceleration_mps2
-                    .max((f_int * b.inv_mass_per_kg).abs());
-            }
-            b.scheme.forcing_mps2 =
-                (b.damping_n_s_per_m * vs + b.stiffness_n_per_m * us) * b.inv_mass_per_kg;
-            f_n += f_int;
-        }
-        for (l, p) in load.values_mut().iter_mut().zip(phi.values()) {
-            *l += p * f_n;
-        }
-    }
-
-    /// Add this group's end-of-step load to `load` as far as it is known from the predictors
-    /// (ys, vs) of the modes, and its dependence on the end modal forcings to `coupling`
-    /// (row-major, modes × modes, N per m/s²). The body moves to its own predictor.
-    #[inline(always)]
-    fn end_forcing(
-        &mut self,
-        ys: &V,
-        vs: &V,
-        modes: &ModePropagators<V>,
-        dt_s: f64,
-        load: &mut V,
-        coupling: &mut [f64],
-    ) {
-        let phi = &self.phi[2];
-        let mut f_n = self.force_n[2];
-        if let Some(b) = &mut self.body {
-            let coefficients = b.coefficients;
-            let bp = *b
-                .scheme
-                .propagator
-                .get_or_insert_with(|| BodyPropagator::new(&coefficients, dt_s));
-            let [[e00, e01], [e10, e11]] = bp.step.e;
-            let q0 = b.scheme.forcing_mps2;
-            b.stage_u_m = e00 * b.u_m + e01 * b.w_mps + bp.step.g0[0] * q0;
-            b.stage_w_mps = e10 * b.u_m + e11 * b.w_mps + bp.step.g0[1] * q0;
-            f_n += b.damping_n_s_per_m * b.stage_w_mps
-                + b.stiffness_n_per_m * b.stage_u_m
-                + bp.alpha_n_s_per_m * dot(phi, vs)
-                + bp.beta_n_per_m * dot(phi, ys);
-            let m = phi.values().len();
-            for (i, pi) in phi.values().iter().enumerate() {
-                let row = &mut coupling[i * m..(i + 1) * m];
-                for (((q, pk), g1y), g1v) in row
-                    .iter_mut()
-                    .zip(phi.values())
-                    .zip(modes.g1y.values())
-                    .zip(modes.g1v.values())
-                {
-                    *q += pi * pk * (bp.alpha_n_s_per_m * g1v + bp.beta_n_per_m * g1y);
-                }
-            }
-        }
-        for (l, p) in load.values_mut().iter_mut().zip(phi.values()) {
-            *l += p * f_n;
-        }
-    }
-
-    /// Add this group's load curvature over the step, φ(x_m) F_m − (φ(x_0) F_0 + φ(x_1) F_1)/2
-    /// (N, per mode), to `delta`: the walking load alone, since the coupling is held linear.
-    #[inline(always)]
-    fn load_curvature(&self, delta: &mut V) {
-        let [p0, pm, p1] = &self.phi;
-        let [f0, fm, f1] = self.force_n;
-        let shapes = p0.values().iter().zip(pm.values()).zip(p1.values());
-        for (d, ((p0, pm), p1)) in delta.values_mut().iter_mut().zip(shapes) {
-            *d += pm * fm - 0.5 * (p0 * f0 + p1 * f1);
-        }
-    }
-
-    /// Complete the step from the modes' end state (y, v): the body adds its response to its
-    /// end forcing, and the end inputs become the next start inputs.
-    #[inline(always)]
-    fn finish_exact(&mut self, y: &V, v: &V) {
-        let phi = &self.phi[2];
-        if let Some(b) = &mut self.body
-            && let Some(bp) = b.scheme.propagator
-        {
-            let q1 = (b.damping_n_s_per_m * dot(phi, v) + b.stiffness_n_per_m * dot(phi, y))
-                * b.inv_mass_per_kg;
-            b.u_m = b.stage_u_m + bp.step.g1[0] * q1;
-            b.w_mps = b.stage_w_mps + bp.step.g1[1] * q1;
-        }
-        self.next_step();
     }
 }
 
@@ -348,20 +238,24 @@ pub(super) fn step_loop<V: ModeVector, const QUADRATIC: bool>(
     let damping = V::from_fn(m, |i| modes[i].damping_n_s_per_m / modes[i].mass_kg);
     let stiffness = V::from_fn(m, |i| modes[i].stiffness_n_per_m / modes[i].mass_kg);
     let mut recorder = PointRecorder::<V>::new(model, steps, sink);
-    let mut set = ActiveSet::<V, ExactBody>::new(model);
+    let mut crowd = Crowd::<V>::new(model);
     let zeros = V::from_fn(m, |_| 0.0);
     let (mut y, mut v, mut q, mut ydd) =
         (zeros.clone(), zeros.clone(), zeros.clone(), zeros.clone());
-    let (mut ys, mut vs, mut delta) = (zeros.clone(), zeros.clone(), zeros);
+    let (mut ys, mut vs, mut delta) = (zeros.clone(), zeros.clone(), zeros.clone());
+    // The end loads of the last step before scaling: with no body on and the set unchanged,
+    // they are the start loads of the next (the same products summed in the same order).
+    let mut end_load = zeros;
     let mut coupling = vec![0.0; m * m];
     for step in 0..=steps {
         let k = 2 * step as u64;
         let t_s = k as f64 * half;
-        set.update(k, half, modes);
-        let active = &mut set.active;
-        q.values_mut().fill(0.0);
-        for w in active.iter_mut() {
-            w.start_forcing(&y, &v, &mut q);
+        let changed = crowd.update(k, modes);
+        if step == 0 || changed || crowd.coupled() {
+            q.values_mut().fill(0.0);
+            crowd.start_forcing(&y, &v, &mut q);
+        } else {
+            q.values_mut().copy_from_slice(end_load.values());
         }
         for ((((q, a), im), (c, kk)), (y, v)) in q
             .values_mut()
@@ -381,41 +275,33 @@ pub(super) fn step_loop<V: ModeVector, const QUADRATIC: bool>(
         mp.predict(&y, &v, &q, &mut ys, &mut vs);
         q.values_mut().fill(0.0);
         coupling.fill(0.0);
-        let mut coupled = false;
         if QUADRATIC {
+            crowd.sample_step(modes);
             delta.values_mut().fill(0.0);
-            for w in active.iter_mut() {
-                w.sample_step(half, modes);
-                w.load_curvature(&mut delta);
-            }
+            crowd.load_curvature(&mut delta);
             for (d, im) in delta.values_mut().iter_mut().zip(inv_mass.values()) {
                 *d *= im;
             }
             mp.bend(&delta, &mut ys, &mut vs);
+        } else {
+            crowd.sample_end(modes);
         }
-        for w in active.iter_mut() {
-            if !QUADRATIC {
-                w.sample_end(half, modes);
-            }
-            coupled |= w.body.is_some();
-            w.end_forcing(&ys, &vs, &mp, h, &mut q, &mut coupling);
-        }
+        crowd.end_forcing(&ys, &vs, (&mp.g1y, &mp.g1v), &mut q, &mut coupling);
+        end_load.values_mut().copy_from_slice(q.values());
         for (i, im) in inv_mass.values().iter().enumerate() {
             q.values_mut()[i] *= im;
             for c in &mut coupling[i * m..(i + 1) * m] {
                 *c *= im;
             }
         }
-        if coupled {
+        if crowd.coupled() {
             solve_near_identity(&mut coupling, q.values_mut());
         }
         mp.complete(&ys, &vs, &q, &mut y, &mut v);
-        for w in active.iter_mut() {
-            w.finish_exact(&y, &v);
-        }
+        crowd.finish(&y, &v);
         if !y.values().iter().chain(v.values()).all(|x| x.is_finite()) {
             return Err(SolverError::BlewUp { t_s: t_s + h });
         }
     }
-    Ok(recorder.finish(set))
+    Ok(recorder.outputs(crowd.body_max()))
 }

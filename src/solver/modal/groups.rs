@@ -1,6 +1,8 @@
-//! The groups on the structure during a step, shared by both schemes: each group's load phase
-//! clock, its mode-shape values and load at the step's start, middle and end, its SMD body
-//! state with the scheme's own part `B`, and the active set that feeds and prunes them.
+//! The groups on the structure during a step: each group's load phase clock and sampling
+//! (shared by every scheme and the lanes), and for RK4 its mode-shape values and load at the
+//! step's start, middle and end, its SMD body state with the scheme's own part `B`, and the
+//! active set that feeds and prunes them. The exact scheme keeps its walkers in columns
+//! ([`crowd`](super::crowd)) with the same clock arithmetic.
 
 use super::vector::ModeVector;
 use super::{BodyCoefficients, Group, LinearSystem, ModeCoefficients};
@@ -9,6 +11,34 @@ use crate::pedestrian::linear::Pacing;
 /// Half-steps between exact re-evaluations of sin φ, cos φ for a constant pacing rate; in
 /// between they advance by rotation (rounding drift stays below 1e-13).
 const RESYNC_HALF_STEPS: u64 = 1024;
+
+/// sin φ, cos φ of `group`'s load phase at half step `k` (t = k h/2), evaluated exactly.
+#[inline]
+pub(super) fn phase_at(group: &Group, k: u64, half_dt_s: f64) -> (f64, f64) {
+    let tau = k as f64 * half_dt_s - group.enter_at_s;
+    group.pacing.phase_rad(tau).sin_cos()
+}
+
+/// The rotation (sin, cos of 2π f_s h/2) that advances `group`'s phase by a half step, for a
+/// constant pacing rate; None for a history, whose phase is evaluated at every half step.
+pub(super) fn rotation(group: &Group, half_dt_s: f64) -> Option<(f64, f64)> {
+    match &group.pacing {
+        Pacing::Constant { fs_hz } => Some((std::f64::consts::TAU * fs_hz * half_dt_s).sin_cos()),
+        Pacing::History(_) => None,
+    }
+}
+
+/// True at the half steps where every clock re-evaluates its phase instead of rotating.
+#[inline(always)]
+pub(super) fn resyncs(k: u64) -> bool {
+    k.is_multiple_of(RESYNC_HALF_STEPS)
+}
+
+/// (sin, cos) advanced by the rotation `(rs, rc)`.
+#[inline(always)]
+pub(super) fn rotate(sin: f64, cos: f64, (rs, rc): (f64, f64)) -> (f64, f64) {
+    (sin * rc + cos * rs, cos * rc - sin * rs)
+}
 
 /// sin φ, cos φ of one group's load phase at successive half steps, t = k h/2.
 pub(super) struct PhaseClock {
@@ -22,26 +52,18 @@ pub(super) struct PhaseClock {
 impl PhaseClock {
     /// The clock of `group` at half step `k`.
     pub(super) fn at(group: &Group, k: u64, half_dt_s: f64) -> Self {
-        let rotation = match &group.pacing {
-            Pacing::Constant { fs_hz } => {
-                Some((std::f64::consts::TAU * fs_hz * half_dt_s).sin_cos())
-            }
-            Pacing::History(_) => None,
-        };
-        let mut clock = Self {
+        let (sin, cos) = phase_at(group, k, half_dt_s);
+        Self {
             k,
-            sin: 0.0,
-            cos: 1.0,
-            rotation,
-        };
-        clock.resync(group, half_dt_s);
-        clock
+            sin,
+            cos,
+            rotation: rotation(group, half_dt_s),
+        }
     }
 
     /// sin φ, cos φ evaluated exactly at the current half step.
     fn resync(&mut self, group: &Group, half_dt_s: f64) {
-        let tau = self.k as f64 * half_dt_s - group.enter_at_s;
-        (self.sin, self.cos) = group.pacing.phase_rad(tau).sin_cos();
+        (self.sin, self.cos) = phase_at(group, self.k, half_dt_s);
     }
 
     /// Move to the next half step.
@@ -49,20 +71,15 @@ impl PhaseClock {
     pub(super) fn advance(&mut self, group: &Group, half_dt_s: f64) {
         self.k += 1;
         match self.rotation {
-            Some((rs, rc)) if !self.k.is_multiple_of(RESYNC_HALF_STEPS) => {
-                (self.sin, self.cos) =
-                    (self.sin * rc + self.cos * rs, self.cos * rc - self.sin * rs);
-            }
+            Some(r) if !resyncs(self.k) => (self.sin, self.cos) = rotate(self.sin, self.cos, r),
             _ => self.resync(group, half_dt_s),
         }
     }
 }
 
 /// SMD body state of an active group: the state (u_p, u̇_p) of Eq. 12, the state of the
-/// current RK4 stage (the free-motion predictor in the exact scheme), and `scheme`, what the
-/// time-stepping scheme keeps of its own.
+/// current RK4 stage, and `scheme`, what the time-stepping scheme keeps of its own.
 pub(super) struct BodyState<B> {
-    pub(super) coefficients: BodyCoefficients,
     pub(super) damping_n_s_per_m: f64,
     pub(super) stiffness_n_per_m: f64,
     pub(super) inv_mass_per_kg: f64,
@@ -79,7 +96,6 @@ pub(super) struct BodyState<B> {
 impl<B: Default> BodyState<B> {
     fn at_rest(b: BodyCoefficients) -> Self {
         Self {
-            coefficients: b,
             damping_n_s_per_m: b.damping_n_s_per_m,
             stiffness_n_per_m: b.stiffness_n_per_m,
             inv_mass_per_kg: 1.0 / b.mass_kg,
@@ -144,14 +160,6 @@ impl<'a, V: ModeVector, B: Default> ActiveGroup<'a, V, B> {
         );
         self.force_n[slot] = force_n;
         on
-    }
-
-    /// Sample the end of the step only (the exact scheme needs no middle).
-    #[inline(always)]
-    pub(super) fn sample_end(&mut self, half_dt_s: f64, modes: &[ModeCoefficients]) {
-        self.clock.advance(self.group, half_dt_s);
-        self.clock.advance(self.group, half_dt_s);
-        self.on_at_end = self.sample(2, half_dt_s, modes);
     }
 
     /// Sample the middle and the end of the step.

@@ -10,9 +10,10 @@
 //!
 //! An MF group has null body parameters (Sec. 3.1) and no DOF. Off the structure a group has
 //! φ = 0: it neither loads nor couples, so the step loops ([`rk4`], [`exact`]) only visit the
-//! groups on the structure during the step (an active set ordered by entry time, [`groups`]),
-//! and specialise the loops over modes at compile time for one to three modes ([`vector`]).
+//! groups on the structure during the step (an active set ordered by entry time, [`groups`];
+//! for the exact scheme held as columns over the walkers, [`crowd`]), and specialise the loops over modes at compile time for one to three modes ([`vector`]).
 
+mod crowd;
 mod exact;
 mod groups;
 mod lanes;

@@ -56,9 +56,14 @@ impl<'s, V: ModeVector> PointRecorder<'s, V> {
 
     /// The outputs, with the body peaks of `set`.
     pub(super) fn finish<B: Default>(self, set: ActiveSet<'_, V, B>) -> Outputs {
+        self.outputs(set.body_max())
+    }
+
+    /// The outputs, with the bodies' peaks `body_max` (per group, in input order).
+    pub(super) fn outputs(self, body_max: Vec<Option<f64>>) -> Outputs {
         Outputs {
             accelerations: self.accelerations,
-            body_max: set.body_max(),
+            body_max,
         }
     }
 
