@@ -136,6 +136,17 @@ fn interpolate(points: &[(f64, f64)], x: f64) -> f64 {
     }
 }
 
+/// Where a point falls on a [`ShapeTable`]'s grid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GridPoint {
+    /// Off the path (or past the last sample): φ = 0.
+    Off,
+    /// On the last sample.
+    Last,
+    /// Between samples i and i + 1, at fraction f of the way.
+    Between(usize, f64),
+}
+
 /// A mode shape sampled on a uniform grid over [0, L]; zero outside the path, since a
 /// pedestrian off the structure loads nothing. Cloning shares the samples.
 #[derive(Clone, Debug)]
@@ -152,8 +163,16 @@ impl ShapeTable {
     /// φ(x) by linear interpolation; 0 outside [0, L].
     #[inline]
     pub fn value(&self, x_m: f64) -> f64 {
+        self.value_at(self.locate(x_m))
+    }
+
+    /// Where `x_m` falls on the grid, as [`Self::value`] finds it. Tables of one length and
+    /// spacing locate every x alike, so a solver looking up several modes at one point
+    /// locates once ([`Self::same_grid`]).
+    #[inline]
+    pub fn locate(&self, x_m: f64) -> GridPoint {
         if x_m < 0.0 {
-            return 0.0;
+            return GridPoint::Off;
         }
         let s = x_m * self.inv_dx;
         // Through i64, the same index for any s ≥ 0 (NaN gives 0 either way; an s past 2⁶³
@@ -162,13 +181,28 @@ impl ShapeTable {
         let i = s as i64 as usize;
         if i + 1 >= self.values.len() {
             return if i + 1 == self.values.len() && s <= i as f64 {
-                self.values[i]
+                GridPoint::Last
             } else {
-                0.0
+                GridPoint::Off
             };
         }
-        let f = s - i as i64 as f64;
-        self.values[i] + f * (self.values[i + 1] - self.values[i])
+        GridPoint::Between(i, s - i as i64 as f64)
+    }
+
+    /// φ at a point [`Self::locate`] found (on this table or one on the same grid).
+    #[inline]
+    pub fn value_at(&self, point: GridPoint) -> f64 {
+        match point {
+            GridPoint::Off => 0.0,
+            GridPoint::Last => self.values[self.values.len() - 1],
+            GridPoint::Between(i, f) => self.values[i] + f * (self.values[i + 1] - self.values[i]),
+        }
+    }
+
+    /// True if `other` has this table's spacing and length, so that [`Self::locate`] finds
+    /// every point alike on both.
+    pub fn same_grid(&self, other: &ShapeTable) -> bool {
+        self.inv_dx.to_bits() == other.inv_dx.to_bits() && self.values.len() == other.values.len()
     }
 
     /// Grid spacing, m.

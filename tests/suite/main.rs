@@ -20,6 +20,7 @@ mod cli_errors;
 mod correlation;
 mod direction;
 mod expressions;
+mod fast_crowd;
 mod fast_defaults;
 mod fast_lanes;
 mod fast_manifest;

@@ -83,7 +83,10 @@ impl Bodies {
             }
             None => (0.0, 0.0, 0.0, [0.0; 10]),
         };
-        for (col, v) in self.columns().zip([c, k, inv_m, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]) {
+        for (col, v) in self
+            .columns()
+            .zip([c, k, inv_m, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+        {
             col.push(v);
         }
         for (col, v) in self.propagator.iter_mut().zip(p) {
@@ -196,7 +199,10 @@ impl<V: ModeVector> Columns<V> {
                     (s_prev[l], c_prev[l], s[l], co[l]) = (s[l], co[l], s_next, c_next);
                 }
             }
-            out[start..start + len].copy_from_slice(&sum[..len]);
+            // Element by element: a copy of a run-time length calls memcpy.
+            for (o, s) in out[start..start + len].iter_mut().zip(sum) {
+                *o = s;
+            }
             start += len;
         }
     }
@@ -255,6 +261,8 @@ pub(super) struct Crowd<'a, V> {
     body_max: Vec<Option<f64>>,
     /// Load terms per walker: the most any group has.
     harmonics: usize,
+    /// Every mode's shape table on one grid: a walker's point is located once for all.
+    same_grid: bool,
     dt_s: f64,
     half_dt_s: f64,
     /// The half step every clock is at.
@@ -268,6 +276,8 @@ pub(super) struct Crowd<'a, V> {
     x_m: Vec<f64>,
     sum: Vec<f64>,
     load_n: Vec<f64>,
+    /// Per walker and mode, α g1u̇ + β g1u: how its end load depends on the modal forcings.
+    gain: Vec<V>,
     keep: Vec<bool>,
 }
 
@@ -287,6 +297,10 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
                 .map(|g| g.load.parts().1.len())
                 .max()
                 .unwrap_or(0),
+            same_grid: model
+                .modes
+                .windows(2)
+                .all(|m| m[0].table.same_grid(&m[1].table)),
             dt_s: model.dt_s,
             half_dt_s: 0.5 * model.dt_s,
             k: 0,
@@ -297,6 +311,7 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
             x_m: Vec::new(),
             sum: Vec::new(),
             load_n: Vec::new(),
+            gain: Vec::new(),
             keep: Vec::new(),
         }
     }
@@ -316,7 +331,8 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
         let mut changed = false;
         if self.retire_after_s < t_s {
             self.keep.clear();
-            self.keep.extend(self.cols.off_s.iter().map(|&off| off >= t_s));
+            self.keep
+                .extend(self.cols.off_s.iter().map(|&off| off >= t_s));
             for (w, &kept) in self.keep.iter().enumerate() {
                 if !kept && self.cols.smd[w] {
                     self.body_max[self.cols.index[w]] = Some(self.cols.body.max[w]);
@@ -324,7 +340,12 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
             }
             self.cols.retain(&self.keep, self.harmonics);
             self.count();
-            self.retire_after_s = self.cols.off_s.iter().copied().fold(f64::INFINITY, f64::min);
+            self.retire_after_s = self
+                .cols
+                .off_s
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
             changed = true;
         }
         let first = self.cols.index.len();
@@ -376,8 +397,10 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
             col.push(v);
         }
         c.terms.extend_from_slice(terms);
-        c.terms
-            .extend(std::iter::repeat_n((0.0, 0.0), self.harmonics - terms.len()));
+        c.terms.extend(std::iter::repeat_n(
+            (0.0, 0.0),
+            self.harmonics - terms.len(),
+        ));
         c.history.push(rotation(g, self.half_dt_s).is_none());
         c.mode_sign.push(g.mode_sign);
         c.smd.push(g.body.is_some());
@@ -387,11 +410,8 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
             c.on[slot].push(false);
         }
         let dt_s = self.dt_s;
-        c.body.push(
-            g.body
-                .as_ref()
-                .map(|b| (b, BodyPropagator::new(b, dt_s))),
-        );
+        c.body
+            .push(g.body.as_ref().map(|b| (b, BodyPropagator::new(b, dt_s))));
     }
 
     /// Move every clock to the next half step.
@@ -436,30 +456,51 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
         self.x_m.resize(n, 0.0);
         self.sum.resize(n, 0.0);
         let c = &mut self.cols;
-        for w in walkers.clone() {
-            c.on[slot][w] = t_s >= c.on_s[w] && t_s <= c.off_s[w];
-            self.x_m[w] = c.x_start_m[w] + c.velocity_mps[w] * (t_s - c.on_s[w]);
+        let grid = modes.first().filter(|_| self.same_grid);
+        let r = walkers.clone();
+        let on = &mut c.on[slot][r.clone()];
+        let x_m = &mut self.x_m[r.clone()];
+        let times = c.on_s[r.clone()].iter().zip(&c.off_s[r.clone()]);
+        let paths = c.x_start_m[r.clone()]
+            .iter()
+            .zip(&c.velocity_mps[r.clone()]);
+        for (((on, x), (&on_s, &off_s)), (&x0, &v)) in
+            on.iter_mut().zip(x_m.iter_mut()).zip(times).zip(paths)
+        {
+            *on = t_s >= on_s && t_s <= off_s;
+            *x = x0 + v * (t_s - on_s);
         }
-        for w in walkers.clone() {
-            let phi = c.phi[slot][w].values_mut();
-            if c.on[slot][w] {
+        for ((phi, &on), &x) in c.phi[slot][r.clone()].iter_mut().zip(&*on).zip(&*x_m) {
+            let phi = phi.values_mut();
+            if on {
+                let shared = grid.map(|m| m.table.locate(x));
                 for (v, mode) in phi.iter_mut().zip(modes) {
-                    *v = mode.table.value(self.x_m[w]);
-                }
-                if self.signed > 0 && c.mode_sign[w] {
-                    phi.iter_mut().for_each(|v| *v = v.abs());
+                    *v = mode
+                        .table
+                        .value_at(shared.unwrap_or_else(|| mode.table.locate(x)));
                 }
             } else {
                 phi.fill(0.0);
             }
         }
-        c.harmonic_sums(self.harmonics, walkers.clone(), &mut self.sum);
-        for w in walkers {
-            c.force[slot][w] = if c.on[slot][w] {
-                c.neg_weight_n[w] * self.sum[w]
-            } else {
-                0.0
-            };
+        if self.signed > 0 {
+            for (phi, &signed) in c.phi[slot][r.clone()]
+                .iter_mut()
+                .zip(&c.mode_sign[r.clone()])
+            {
+                if signed {
+                    phi.values_mut().iter_mut().for_each(|v| *v = v.abs());
+                }
+            }
+        }
+        c.harmonic_sums(self.harmonics, r.clone(), &mut self.sum);
+        let loads = c.neg_weight_n[r.clone()].iter().zip(&self.sum[r.clone()]);
+        for ((f, &on), (&neg_w, &sum)) in c.force[slot][r.clone()]
+            .iter_mut()
+            .zip(&c.on[slot][r.clone()])
+            .zip(loads)
+        {
+            *f = if on { neg_w * sum } else { 0.0 };
         }
     }
 
@@ -482,6 +523,7 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
     /// Add the forcing at the step start to `load` (N, per mode) from the state (y, v): each
     /// walker's load, and for an SMD body its F_int of Eq. 11 (keeping the body's own forcing
     /// and its |ü_p|).
+    #[inline(always)]
     pub(super) fn start_forcing(&mut self, y: &V, v: &V, load: &mut V) {
         let c = &mut self.cols;
         if self.bodies == 0 {
@@ -491,38 +533,46 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
         let n = c.index.len();
         self.load_n.resize(n, 0.0);
         let b = &mut c.body;
+        let (phi, on, force) = (&c.phi[0][..n], &c.on[0][..n], &c.force[0][..n]);
+        let (damping, stiffness, inv_mass) = (&b.damping[..n], &b.stiffness[..n], &b.inv_mass[..n]);
+        let (u, w_mps) = (&b.u[..n], &b.w[..n]);
+        let (max, forcing, load_n) = (&mut b.max[..n], &mut b.forcing[..n], &mut self.load_n[..n]);
         for w in 0..n {
-            let phi = &c.phi[0][w];
-            let us = dot(phi, y);
-            let vs = dot(phi, v);
-            let f_int = b.damping[w] * (b.w[w] - vs) + b.stiffness[w] * (b.u[w] - us);
-            if c.on[0][w] {
-                b.max[w] = b.max[w].max((f_int * b.inv_mass[w]).abs());
+            let us = dot(&phi[w], y);
+            let vs = dot(&phi[w], v);
+            let f_int = damping[w] * (w_mps[w] - vs) + stiffness[w] * (u[w] - us);
+            if on[w] {
+                max[w] = max[w].max((f_int * inv_mass[w]).abs());
             }
-            b.forcing[w] = (b.damping[w] * vs + b.stiffness[w] * us) * b.inv_mass[w];
-            self.load_n[w] = c.force[0][w] + f_int;
+            forcing[w] = (damping[w] * vs + stiffness[w] * us) * inv_mass[w];
+            load_n[w] = force[w] + f_int;
         }
-        add_loads(&c.phi[0], &self.load_n, load);
+        add_loads(phi, load_n, load);
     }
 
     /// Add the load curvature over the step, φ(x_m) F_m − (φ(x_0) F_0 + φ(x_1) F_1)/2 (N, per
     /// mode), to `delta`: the walking load alone, since the coupling is held linear.
+    #[inline(always)]
     pub(super) fn load_curvature(&self, delta: &mut V) {
         let c = &self.cols;
         let [p0, pm, p1] = &c.phi;
         let [f0, fm, f1] = &c.force;
-        for w in 0..c.index.len() {
-            let shapes = p0[w].values().iter().zip(pm[w].values()).zip(p1[w].values());
-            for (d, ((p0, pm), p1)) in delta.values_mut().iter_mut().zip(shapes) {
-                *d += pm * fm[w] - 0.5 * (p0 * f0[w] + p1 * f1[w]);
+        let mut acc = delta.clone();
+        let shapes = p0.iter().zip(pm).zip(p1);
+        for (((p0, pm), p1), ((f0, fm), f1)) in shapes.zip(f0.iter().zip(fm).zip(f1)) {
+            let shapes = p0.values().iter().zip(pm.values()).zip(p1.values());
+            for (d, ((p0, pm), p1)) in acc.values_mut().iter_mut().zip(shapes) {
+                *d += pm * fm - 0.5 * (p0 * f0 + p1 * f1);
             }
         }
+        *delta = acc;
     }
 
     /// Add the end-of-step load to `load` as far as it is known from the modes' predictors
     /// (ys, vs), and its dependence on the end modal forcings to `coupling` (row-major,
     /// modes × modes, N per m/s²; `g1y`, `g1v` the modes' end gains). The bodies move to
     /// their own predictors.
+    #[inline(always)]
     pub(super) fn end_forcing(
         &mut self,
         ys: &V,
@@ -538,50 +588,68 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
         }
         let n = c.index.len();
         self.load_n.resize(n, 0.0);
+        self.gain.resize(n, ys.clone());
         let b = &mut c.body;
         let [e00, e01, e10, e11, g0u, g0w, _, _, alpha, beta] = &b.propagator;
+        let (e00, e01, e10, e11) = (&e00[..n], &e01[..n], &e10[..n], &e11[..n]);
+        let (g0u, g0w, alpha, beta) = (&g0u[..n], &g0w[..n], &alpha[..n], &beta[..n]);
+        let (phi, force) = (&c.phi[2][..n], &c.force[2][..n]);
+        let (damping, stiffness) = (&b.damping[..n], &b.stiffness[..n]);
+        let (u, w_mps, forcing) = (&b.u[..n], &b.w[..n], &b.forcing[..n]);
+        let (stage_u, stage_w) = (&mut b.stage_u[..n], &mut b.stage_w[..n]);
+        let (load_n, gain) = (&mut self.load_n[..n], &mut self.gain[..n]);
         for w in 0..n {
-            let phi = &c.phi[2][w];
-            let q0 = b.forcing[w];
-            b.stage_u[w] = e00[w] * b.u[w] + e01[w] * b.w[w] + g0u[w] * q0;
-            b.stage_w[w] = e10[w] * b.u[w] + e11[w] * b.w[w] + g0w[w] * q0;
-            self.load_n[w] = c.force[2][w]
-                + (b.damping[w] * b.stage_w[w]
-                    + b.stiffness[w] * b.stage_u[w]
-                    + alpha[w] * dot(phi, vs)
-                    + beta[w] * dot(phi, ys));
-        }
-        let m = ys.values().len();
-        for w in 0..n {
-            let phi = c.phi[2][w].values();
-            for (i, pi) in phi.iter().enumerate() {
-                let row = &mut coupling[i * m..(i + 1) * m];
-                for (((q, pk), g1y), g1v) in row
-                    .iter_mut()
-                    .zip(phi)
-                    .zip(g1y.values())
-                    .zip(g1v.values())
-                {
-                    *q += pi * pk * (alpha[w] * g1v + beta[w] * g1y);
-                }
+            let q0 = forcing[w];
+            stage_u[w] = e00[w] * u[w] + e01[w] * w_mps[w] + g0u[w] * q0;
+            stage_w[w] = e10[w] * u[w] + e11[w] * w_mps[w] + g0w[w] * q0;
+            load_n[w] = force[w]
+                + (damping[w] * stage_w[w]
+                    + stiffness[w] * stage_u[w]
+                    + alpha[w] * dot(&phi[w], vs)
+                    + beta[w] * dot(&phi[w], ys));
+            for ((g, g1y), g1v) in gain[w]
+                .values_mut()
+                .iter_mut()
+                .zip(g1y.values())
+                .zip(g1v.values())
+            {
+                *g = alpha[w] * g1v + beta[w] * g1y;
             }
         }
-        add_loads(&c.phi[2], &self.load_n, load);
+        let m = ys.values().len();
+        for (i, row) in coupling.chunks_exact_mut(m).enumerate() {
+            let mut acc = V::from_fn(m, |k| row[k]);
+            for (phi, gain) in phi.iter().zip(&*gain) {
+                let phi = phi.values();
+                let pi = phi[i];
+                for ((q, pk), g) in acc.values_mut().iter_mut().zip(phi).zip(gain.values()) {
+                    *q += pi * pk * g;
+                }
+            }
+            row.copy_from_slice(acc.values());
+        }
+        add_loads(phi, load_n, load);
     }
 
     /// Complete the step from the modes' end state (y, v): each body adds its response to its
     /// end forcing, and the end inputs become the next step's start inputs.
+    #[inline(always)]
     pub(super) fn finish(&mut self, y: &V, v: &V) {
         let c = &mut self.cols;
         if self.bodies > 0 {
+            let n = c.index.len();
             let b = &mut c.body;
             let [.., g1u, g1w, _, _] = &b.propagator;
-            for w in 0..c.index.len() {
-                let phi = &c.phi[2][w];
+            let (g1u, g1w, phi) = (&g1u[..n], &g1w[..n], &c.phi[2][..n]);
+            let (damping, stiffness, inv_mass) =
+                (&b.damping[..n], &b.stiffness[..n], &b.inv_mass[..n]);
+            let (stage_u, stage_w) = (&b.stage_u[..n], &b.stage_w[..n]);
+            let (u, w_mps) = (&mut b.u[..n], &mut b.w[..n]);
+            for w in 0..n {
                 let q1 =
-                    (b.damping[w] * dot(phi, v) + b.stiffness[w] * dot(phi, y)) * b.inv_mass[w];
-                b.u[w] = b.stage_u[w] + g1u[w] * q1;
-                b.w[w] = b.stage_w[w] + g1w[w] * q1;
+                    (damping[w] * dot(&phi[w], v) + stiffness[w] * dot(&phi[w], y)) * inv_mass[w];
+                u[w] = stage_u[w] + g1u[w] * q1;
+                w_mps[w] = stage_w[w] + g1w[w] * q1;
             }
         }
         c.phi.swap(0, 2);
@@ -604,9 +672,11 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
 /// load += Σ_w φ_w F_w over the walkers in entry order, one addition per walker and mode.
 #[inline(always)]
 fn add_loads<V: ModeVector>(phi: &[V], force_n: &[f64], load: &mut V) {
+    let mut acc = load.clone();
     for (phi, &f) in phi.iter().zip(force_n) {
-        for (l, p) in load.values_mut().iter_mut().zip(phi.values()) {
+        for (l, p) in acc.values_mut().iter_mut().zip(phi.values()) {
             *l += p * f;
         }
     }
+    *load = acc;
 }
