@@ -44,6 +44,7 @@ struct Bodies {
 }
 
 impl Bodies {
+    /// Every column, in the order [`Self::push`] fills them.
     fn columns(&mut self) -> impl Iterator<Item = &mut Vec<f64>> {
         [
             &mut self.damping,
@@ -83,13 +84,8 @@ impl Bodies {
             }
             None => (0.0, 0.0, 0.0, [0.0; 10]),
         };
-        for (col, v) in self
-            .columns()
-            .zip([c, k, inv_m, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-        {
-            col.push(v);
-        }
-        for (col, v) in self.propagator.iter_mut().zip(p) {
+        let at_rest = [c, k, inv_m, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        for (col, v) in self.columns().zip(at_rest.into_iter().chain(p)) {
             col.push(v);
         }
     }
