@@ -21,6 +21,7 @@ mod correlation;
 mod direction;
 mod expressions;
 mod fast_coupling;
+mod fast_crowd;
 mod fast_defaults;
 mod fast_lanes;
 mod fast_manifest;
