@@ -16,7 +16,7 @@
 
 use super::crest::Crest;
 use super::exact::BodyPropagator;
-use super::groups::{activation_order, phase_at, resyncs, rotate, rotation};
+use super::groups::{feed, phase_at, resyncs, rotate, rotation};
 use super::vector::{ModeVector, dot};
 use super::{Group, LinearSystem, ModeCoefficients};
 use std::ops::Range;
@@ -283,13 +283,12 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
     /// The empty set of `model`'s groups.
     pub(super) fn new(model: &'a LinearSystem) -> Self {
         let groups = &model.groups[..];
-        let mut pending = activation_order(groups);
-        pending.reverse();
+        let (pending, body_max) = feed(groups);
         Self {
             groups,
             pending,
             retire_after_s: f64::INFINITY,
-            body_max: groups.iter().map(|g| g.body.map(|_| 0.0)).collect(),
+            body_max,
             harmonics: groups
                 .iter()
                 .map(|g| g.load.parts().1.len())

@@ -220,6 +220,17 @@ pub(super) fn activation_order(groups: &[Group]) -> Vec<usize> {
     order
 }
 
+/// The groups not yet on at a run's start, latest entry first so that the next one to enter
+/// is last, and every group's body peak so far (None for MF): where an active set starts.
+pub(super) fn feed(groups: &[Group]) -> (Vec<usize>, Vec<Option<f64>>) {
+    let mut pending = activation_order(groups);
+    pending.reverse();
+    (
+        pending,
+        groups.iter().map(|g| g.body.map(|_| 0.0)).collect(),
+    )
+}
+
 /// The groups on the structure during the current step: fed from the groups not yet on, in
 /// entry order, and pruned once a group has left, keeping its body peak.
 pub(super) struct ActiveSet<'a, V, B> {
@@ -235,14 +246,13 @@ pub(super) struct ActiveSet<'a, V, B> {
 impl<'a, V: ModeVector, B: Default> ActiveSet<'a, V, B> {
     pub(super) fn new(model: &'a LinearSystem) -> Self {
         let groups = &model.groups[..];
-        let mut pending = activation_order(groups);
-        pending.reverse();
+        let (pending, body_max) = feed(groups);
         Self {
             groups,
             pending,
             active: Vec::new(),
             retire_after_s: f64::INFINITY,
-            body_max: groups.iter().map(|g| g.body.map(|_| 0.0)).collect(),
+            body_max,
         }
     }
 
