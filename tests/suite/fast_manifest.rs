@@ -5,7 +5,12 @@ use crate::cli_errors::BASE;
 use std::process::Command;
 
 /// `stride run` of `text` into a temporary folder; the parsed `manifest.json`.
-fn manifest_of(text: &str) -> serde_json::Value {
+pub(crate) fn manifest_of(text: &str) -> serde_json::Value {
+    manifest_with(text, &[])
+}
+
+/// As [`manifest_of`], with `args` added to the command line.
+pub(crate) fn manifest_with(text: &str, args: &[&str]) -> serde_json::Value {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("s.yaml");
     std::fs::write(&path, text).unwrap();
@@ -14,6 +19,7 @@ fn manifest_of(text: &str) -> serde_json::Value {
         .arg(&path)
         .arg("-o")
         .arg(dir.path().join("out"))
+        .args(args)
         .output()
         .unwrap();
     assert!(

@@ -2,36 +2,16 @@
 //! its wall time, so that a reader sees whether the threads were kept busy.
 
 use crate::cli_errors::BASE;
-use std::process::Command;
+use crate::fast_manifest::manifest_with;
 
 /// 100 moving-force crossings (RK4 at 1 ms) on two threads: the manifest's `cpu_time_s` is
 /// there on Linux, above zero, and no more than the two threads could spend in the process's
 /// time (its wall time, plus a second for start-up and loading, which `wall_time_s` leaves out).
 #[test]
 fn manifest_records_the_cpu_time_of_the_run() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("s.yaml");
-    let study = format!("{BASE}monte_carlo: {{ samples: 100 }}\n");
-    std::fs::write(
-        &path,
-        study.replace("mass: 75", "mass: { normal: { mean: 75, sd: 10 } }"),
-    )
-    .unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_stride"))
-        .arg("run")
-        .arg(&path)
-        .arg("-o")
-        .arg(dir.path().join("out"))
-        .args(["--threads", "2"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = std::fs::read_to_string(dir.path().join("out/t/manifest.json")).unwrap();
-    let m: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let study = format!("{BASE}monte_carlo: {{ samples: 100 }}\n")
+        .replace("mass: 75", "mass: { normal: { mean: 75, sd: 10 } }");
+    let m = manifest_with(&study, &["--threads", "2"]);
     assert_eq!(m["runs"], 100, "{m}");
     let wall = m["wall_time_s"].as_f64().unwrap();
     if cfg!(target_os = "linux") {
