@@ -585,7 +585,10 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
         }
         let n = c.index.len();
         self.load_n.resize(n, 0.0);
-        self.gain.resize(n, ys.clone());
+        if self.gain.len() < n {
+            // Only the first n are read, each written first: grow, and clone ys only then.
+            self.gain.resize(n, ys.clone());
+        }
         let b = &mut c.body;
         let [e00, e01, e10, e11, g0u, g0w, _, _, alpha, beta] = &b.propagator;
         let (e00, e01, e10, e11) = (&e00[..n], &e01[..n], &e10[..n], &e11[..n]);
