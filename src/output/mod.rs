@@ -232,7 +232,8 @@ pub struct ManifestSolver {
     pub dt_s: Option<f64>,
     /// `default rule` (no `solver.dt`) or `solver.dt`.
     pub dt_from: Option<String>,
-    /// Expected relative error of peak and RMS against RK4 at dt/10 (MF/SMD runs).
+    /// Expected relative error of peak and RMS, and with SMD bodies of the body peak, against
+    /// RK4 at dt/10 (MF/SMD runs).
     pub expected_error: Option<f64>,
     /// Why the run has no scheme (no pedestrians, or its error).
     pub note: Option<String>,

@@ -124,7 +124,8 @@ pub struct ModalChoice {
     pub default_dt: bool,
     /// The rule's step for the integrator, s.
     pub rule_dt_s: f64,
-    /// Expected relative error of peak and RMS against RK4 at dt/10.
+    /// Expected relative error of peak and RMS, and with SMD bodies of the body peak, against
+    /// RK4 at dt/10.
     pub expected_error: f64,
 }
 
@@ -134,7 +135,7 @@ impl ModalChoice {
     pub fn warning(&self) -> Option<String> {
         (self.expected_error > DEFAULT_TOLERANCE).then(|| {
             format!(
-                "solver.dt: dt = {} s is beyond the default rule for this run: expect peak and RMS off by up to {:.2} % (tolerance {} %); dt ≤ {} s holds it (docs/models.md \"Default step\")",
+                "solver.dt: dt = {} s is beyond the default rule for this run: expect peak and RMS (with SMD bodies, the body peak too) off by up to {:.2} % (tolerance {} %); dt ≤ {} s holds it (docs/models.md \"Default step\")",
                 self.dt_s,
                 100.0 * self.expected_error,
                 100.0 * DEFAULT_TOLERANCE,
@@ -754,7 +755,8 @@ pub struct SolverChoice {
     pub dt_s: f64,
     /// Whether the step is the default's (no `solver.dt`).
     pub default_dt: bool,
-    /// Expected relative error of peak and RMS against RK4 at dt/10 (MF/SMD runs).
+    /// Expected relative error of peak and RMS, and with SMD bodies of the body peak, against
+    /// RK4 at dt/10 (MF/SMD runs).
     pub expected_error: Option<f64>,
     /// Why this step may be too large, when it is a user's beyond the rule.
     pub warning: Option<String>,
