@@ -1,6 +1,7 @@
 //! The default step of SMD runs (issue 15, item 1): the rule's expected error bounds what the
-//! SMD coupling, held linear over a step, costs the structure's peak, RMS and running RMS and
-//! the body peak, against RK4 at a tenth of the step, on inputs built to hurt it: a stiff body
+//! SMD coupling, held quadratic over a step as the load is, costs the structure's peak and the
+//! body peak, and the step it gives holds the peak, RMS and running RMS within the tolerance,
+//! against RK4 at a tenth of the step, on inputs built to hurt it: a stiff body
 //! entering at mid-span, a lightly damped body tuned to the mode, heavy groups, a lightly
 //! damped structure, several modes, a load that drives only the second mode, and a body
 //! bouncing on the spot at the frequency where the coupling's error is largest
@@ -173,9 +174,11 @@ fn cases() -> Vec<(&'static str, Structure, Vec<LinearPedestrian>, Option<f64>)>
 }
 
 /// At the rule's step every figure is within the tolerance, and at the rule's step and at
-/// 5 ms (beyond it for every case) within the rule's expected error for that step. Before,
-/// the rule expected 3.3e-4 at 5 ms for the tuned body (measured peak +3.7e-4) and 7.4e-4 for
-/// the bouncing Shahabpoor body (measured RMS −1.04e-3, body peak −1.6e-3), and gave both 5 ms.
+/// 5 ms the peak and the body peak within the rule's expected error for that step, RMS and
+/// running RMS within the tolerance (their error is the window's edges, known to a step,
+/// which the rule does not model: docs/models.md "Default step"). With the coupling held
+/// linear, the rule expected 3.3e-4 at 5 ms for the tuned body (measured peak +3.7e-4) and
+/// 7.4e-4 for the bouncing Shahabpoor body (measured RMS −1.04e-3, body peak −1.6e-3).
 #[test]
 fn the_rule_bounds_the_coupling_error_on_adversarial_inputs() {
     for (name, structure, pedestrians, duration_s) in cases() {
@@ -189,9 +192,14 @@ fn the_rule_bounds_the_coupling_error_on_adversarial_inputs() {
                 e[0], e[1], e[2], e[3]
             );
             for (what, x) in ["peak", "rms", "1-s rms", "body peak"].iter().zip(e) {
+                let bound = if matches!(*what, "peak" | "body peak") {
+                    expected
+                } else {
+                    DEFAULT_TOLERANCE
+                };
                 assert!(
-                    x.abs() <= expected,
-                    "{name}, dt {dt_s}: {what} {x:+.2e} beyond the expected {expected:.2e}"
+                    x.abs() <= bound,
+                    "{name}, dt {dt_s}: {what} {x:+.2e} beyond {bound:.2e}"
                 );
                 if dt_s == rule {
                     assert!(x.abs() <= DEFAULT_TOLERANCE, "{name}: {what} {x:+.2e}");
@@ -201,19 +209,26 @@ fn the_rule_bounds_the_coupling_error_on_adversarial_inputs() {
     }
 }
 
-/// The bound is not loose where it is reached: the body bouncing at the coupling's worst
-/// frequency shows at 5 ms a body peak error of more than 80 % of the expected error.
+/// The coupling held quadratic earns the largest default step where the linear hold was worst:
+/// the two bodies bouncing on the spot at mid-span of Aberfeldy, on the flank of the coupled
+/// resonance, get 10 ms, and there every figure is within the tolerance, the body peak and the
+/// peak within 1e-5. With the coupling held linear the rule gave them 2.5 and 4 ms, and at
+/// 10 ms the Shahabpoor body's peak was off by −3.5e-3 (RMS −4.1e-3, body peak −6.4e-3).
 #[test]
-fn the_coupling_bound_is_reached_by_a_body_bouncing_at_its_worst_frequency() {
+fn bouncing_bodies_get_and_hold_the_largest_step() {
     let structure = crate::linear_support::aberfeldy();
-    let mut p = smd(1, 31.5, 1.543, &[0.26], (80.0, 0.275, 3.0));
-    p.speed_mps = 0.0;
-    let bounds = StepBounds::of(&structure, std::slice::from_ref(&p));
-    let expected = bounds.expected_error(Integrator::ExactQuadratic, 0.005);
-    let e = errors(&structure, &[p], Some(150.0), 0.005);
-    assert!(
-        e[3].abs() > 0.8 * expected && e[3].abs() <= expected,
-        "body peak {:+.2e}, expected {expected:.2e}",
-        e[3]
-    );
+    for (fs_hz, body) in [(1.543, (80.0, 0.275, 3.0)), (1.55, (60.55, 0.535, 2.67))] {
+        let mut p = smd(1, 31.5, fs_hz, &[0.26], body);
+        p.speed_mps = 0.0;
+        let bounds = StepBounds::of(&structure, std::slice::from_ref(&p));
+        let rule = bounds.default_step(Integrator::ExactQuadratic, DEFAULT_TOLERANCE);
+        let e = errors(&structure, &[p], Some(150.0), 0.01);
+        eprintln!(
+            "{fs_hz} Hz: rule {rule} s; at 10 ms peak {:+.2e}, rms {:+.2e}, 1-s rms {:+.2e}, body {:+.2e}",
+            e[0], e[1], e[2], e[3]
+        );
+        assert_eq!(rule, 0.01, "{fs_hz} Hz");
+        assert!(e.iter().all(|x| x.abs() <= DEFAULT_TOLERANCE), "{e:?}");
+        assert!(e[0].abs() <= 1e-5 && e[3].abs() <= 1e-5, "{e:?}");
+    }
 }

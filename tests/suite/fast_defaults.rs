@@ -47,8 +47,8 @@ fn a_user_step_beyond_the_rule_warns_with_its_error() {
         out.contains("warning: solver.dt: dt = 0.05 s is beyond the default rule"),
         "{out}"
     );
-    // 3 (ω h)⁴/128 + (ω h)⁴/2880 at 2 Hz, 50 ms (ω h = 0.63): 0.37 %.
-    assert!(out.contains("off by up to 0.37 %"), "{out}");
+    // 3 (ω h)⁴/128 + (ω h)⁴/960 at 2 Hz, 50 ms (ω h = 0.63): 0.38 %.
+    assert!(out.contains("off by up to 0.38 %"), "{out}");
     assert!(out.contains("dt ≤ 0.01 s holds it"), "{out}");
 }
 
@@ -193,24 +193,21 @@ fn shipped_default_steps(name: &str) -> Vec<f64> {
 }
 
 /// With the peak read between samples, the step follows the schemes' own errors, each at its
-/// own frequency: MF runs reach the 10 ms cap; SMD runs are held by the coupling's error on
-/// the coupled resonances and the body's own (docs/models.md "Default step"). Before, the
-/// coupling's term was (ω h)²/12 at the stiffest body or highest mode, which gave every
-/// Aberfeldy and Złotnicka SMD run 5 ms and the crowd's 2 ms and does not bound inputs that
-/// do exist (tests/suite/fast_coupling.rs).
+/// own frequency: MF runs reach the 10 ms cap, and so do the Aberfeldy and Złotnicka SMD runs
+/// now that the SMD coupling is held quadratic as the load is; the crowd's runs, MF and SMD,
+/// are held at 5 ms by the peak read between samples at its 7.6 Hz mode (docs/models.md
+/// "Default step"). With the coupling held linear, the Aberfeldy SMD runs got 2.5–5 ms,
+/// Złotnicka's 5 ms and the crowd's SMD runs 1.25 ms.
 #[test]
 fn shipped_studies_get_the_default_steps_of_the_rule() {
     // MF (1.59 Hz), then the Gomez, Shahabpoor, Jiménez-Alonso, Silva and Toso bodies.
-    let aberfeldy = [
-        0.01, 0.004, 0.004, 0.004, 0.004, 0.0025, 0.004, 0.0025, 0.0025, 0.004, 0.004, 0.004, 0.005,
-    ];
-    assert_eq!(shipped_default_steps("aberfeldy-table25"), aberfeldy);
-    assert_eq!(shipped_default_steps("zlotnicka-group"), [0.01, 0.005]);
-    // MF: the interpolated peak at the 7.6 Hz mode and the load at 4 harmonics; SMD: the
-    // coupling at the 7.6 Hz mode, whose resonance the bodies damp.
+    assert_eq!(shipped_default_steps("aberfeldy-table25"), [0.01; 13]);
+    assert_eq!(shipped_default_steps("zlotnicka-group"), [0.01, 0.01]);
+    // The interpolated peak at the 7.6 Hz mode (the load at 4 harmonics, the bodies' coupling
+    // at that mode, whose resonance they damp, are below it).
     assert_eq!(
         shipped_default_steps("crowd-stream-montecarlo"),
-        [0.005, 0.00125]
+        [0.005, 0.005]
     );
     assert_eq!(shipped_default_steps("two-way-stream"), [0.005, 0.005]);
 }

@@ -14,6 +14,7 @@
 //! fewer harmonics zero terms. Each then adds ±0 where the other walkers add their terms, and
 //! a sum that starts at +0 (or at 1, a load's static part) keeps its bits when ±0 is added.
 
+use super::coupling::{self, BodyHold, Held};
 use super::crest::Crest;
 use super::exact::BodyPropagator;
 use super::groups::{feed, phase_at, resyncs, rotate, rotation};
@@ -42,6 +43,10 @@ struct Bodies {
     max: Vec<Crest>,
     /// E, row-major, then g0 and g1 (u, u̇), then α and β of [`BodyPropagator`].
     propagator: [Vec<f64>; 10],
+    /// The quadratic hold's constants ([`coupling`]), and its κ per walker and mode; empty
+    /// unless [`Crowd::holding`] gave the modes' held steps.
+    hold: Vec<BodyHold<f64>>,
+    kappa: Vec<[f64; 4]>,
 }
 
 impl Bodies {
@@ -125,6 +130,33 @@ struct Columns<V> {
     /// On the structure at the same instants.
     on: [Vec<bool>; 3],
     body: Bodies,
+}
+
+impl Bodies {
+    /// Add the quadratic hold's constants of a body (zeros for an MF walker) among modes
+    /// held so (none when `held` is empty).
+    fn push_hold(&mut self, body: Option<&super::BodyCoefficients>, held: &[Held<f64>], h: f64) {
+        if held.is_empty() {
+            return;
+        }
+        self.hold
+            .push(body.map_or_else(BodyHold::zero, |b| BodyHold::new(b, h)));
+        self.kappa.extend(coupling::kappa(body, held));
+    }
+
+    /// Keep the quadratic hold's constants of the walkers whose `keep` is true.
+    fn retain_hold(&mut self, keep: &[bool]) {
+        keep_marked(&mut self.hold, keep);
+        if !self.kappa.is_empty() {
+            let modes = self.kappa.len() / keep.len();
+            let mut at = 0;
+            self.kappa.retain(|_| {
+                let kept = keep[at / modes];
+                at += 1;
+                kept
+            });
+        }
+    }
 }
 
 impl<V> Default for Columns<V> {
@@ -235,6 +267,7 @@ impl<V: ModeVector> Columns<V> {
             keep_marked(col, keep);
         }
         keep_marked(&mut self.body.max, keep);
+        self.body.retain_hold(keep);
         if harmonics > 0 {
             let mut term = 0;
             self.terms.retain(|_| {
@@ -277,6 +310,8 @@ pub(super) struct Crowd<'a, V> {
     /// Per walker and mode, α g1u̇ + β g1u: how its end load depends on the modal forcings.
     gain: Vec<V>,
     keep: Vec<bool>,
+    /// The modes' held steps when the coupling is held quadratic ([`Self::holding`]).
+    held: Vec<Held<f64>>,
 }
 
 impl<'a, V: ModeVector> Crowd<'a, V> {
@@ -310,7 +345,15 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
             load_n: Vec::new(),
             gain: Vec::new(),
             keep: Vec::new(),
+            held: Vec::new(),
         }
+    }
+
+    /// The set for the coupling held quadratic ([`coupling`]) with the modes' held steps
+    /// `held`: every walker then carries the hold's constants.
+    pub(super) fn holding(mut self, held: Vec<Held<f64>>) -> Self {
+        self.held = held;
+        self
     }
 
     /// Whether an SMD body is on (the modal forcings then depend on the state).
@@ -409,6 +452,7 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
         let dt_s = self.dt_s;
         c.body
             .push(g.body.as_ref().map(|b| (b, BodyPropagator::new(b, dt_s))));
+        c.body.push_hold(g.body.as_ref(), &self.held, dt_s);
     }
 
     /// Move every clock to the next half step.
@@ -652,9 +696,61 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
                 w_mps[w] = stage_w[w] + g1w[w] * q1;
             }
         }
+        self.roll();
+    }
+
+    /// The end inputs become the next step's start inputs.
+    fn roll(&mut self) {
+        let c = &mut self.cols;
         c.phi.swap(0, 2);
         c.force.swap(0, 2);
         c.on.swap(0, 2);
+    }
+
+    /// The collocation system of the coupling held quadratic ([`coupling::assemble`]), walker
+    /// by walker in entry order, into `b` and `q` (zeroed by the caller), from the modes'
+    /// predictors `modes` ([y_m, ẏ_m, y_1, ẏ_1] per mode); each body keeps its predictor at
+    /// the end.
+    #[inline(always)]
+    pub(super) fn assemble(&mut self, modes: &[[f64; 4]], b: &mut [f64], q: &mut [f64]) {
+        let c = &mut self.cols;
+        let m = modes.len();
+        let bd = &mut c.body;
+        for w in 0..c.index.len() {
+            let hold = &bd.hold[w];
+            let at = hold.held.predict(bd.u[w], bd.w[w], bd.forcing[w]);
+            (bd.stage_u[w], bd.stage_w[w]) = (at[2], at[3]);
+            coupling::assemble(
+                hold,
+                &bd.kappa[w * m..(w + 1) * m],
+                at,
+                [c.force[1][w], c.force[2][w]],
+                c.phi[1][w].values(),
+                c.phi[2][w].values(),
+                modes,
+                b,
+                q,
+            );
+        }
+    }
+
+    /// Complete a step of the coupling held quadratic from the modes' states at its middle
+    /// and end (`modes`, [y_m, ẏ_m, y_1, ẏ_1] per mode): each body moves to its end state,
+    /// and the end inputs become the next step's start inputs.
+    #[inline(always)]
+    pub(super) fn finish_held(&mut self, modes: &[[f64; 4]]) {
+        let c = &mut self.cols;
+        let bd = &mut c.body;
+        for w in 0..c.index.len() {
+            [bd.u[w], bd.w[w]] = coupling::finish_body(
+                &bd.hold[w],
+                [bd.stage_u[w], bd.stage_w[w]],
+                c.phi[1][w].values(),
+                c.phi[2][w].values(),
+                modes,
+            );
+        }
+        self.roll();
     }
 
     /// Largest |ü_p| of every group (None for MF), in input order.

@@ -13,6 +13,7 @@
 //! forcings, where Q (O(h) small, from the bodies only) depends on φ alone: the state enters
 //! the step through a few multiply-adds, which is what makes this faster than RK4.
 
+use super::coupling::{self, Held};
 use super::crowd::Crowd;
 use super::record::{Outputs, PointRecorder};
 use super::vector::ModeVector;
@@ -238,7 +239,15 @@ pub(super) fn step_loop<V: ModeVector, const QUADRATIC: bool>(
     let damping = V::from_fn(m, |i| modes[i].damping_n_s_per_m / modes[i].mass_kg);
     let stiffness = V::from_fn(m, |i| modes[i].stiffness_n_per_m / modes[i].mass_kg);
     let mut recorder = PointRecorder::<V>::new(model, steps, sink);
-    let mut crowd = Crowd::<V>::new(model);
+    // With SMD bodies the quadratic hold takes the coupling too (module `coupling`).
+    let held: Vec<Held<f64>> = if QUADRATIC && model.groups.iter().any(|g| g.body.is_some()) {
+        modes.iter().map(|md| Held::of_mode(md, h)).collect()
+    } else {
+        Vec::new()
+    };
+    let mut crowd = Crowd::<V>::new(model).holding(held.clone());
+    let (mut nodes, mut z, mut system) =
+        (vec![[0.0; 4]; m], vec![0.0; 2 * m], vec![0.0; 4 * m * m]);
     let zeros = V::from_fn(m, |_| 0.0);
     let (mut y, mut v, mut q, mut ydd) =
         (zeros.clone(), zeros.clone(), zeros.clone(), zeros.clone());
@@ -271,6 +280,35 @@ pub(super) fn step_loop<V: ModeVector, const QUADRATIC: bool>(
         recorder.record(t_s, &y, &ydd);
         if step == steps {
             break;
+        }
+        if QUADRATIC && crowd.coupled() {
+            crowd.sample_step(modes);
+            let state = y.values().iter().zip(v.values()).zip(q.values());
+            for ((node, held), ((y, v), q)) in nodes.iter_mut().zip(&held).zip(state) {
+                *node = held.predict(*y, *v, *q);
+            }
+            z.fill(0.0);
+            system.fill(0.0);
+            crowd.assemble(&nodes, &mut z, &mut system);
+            for (i, im) in inv_mass.values().iter().enumerate() {
+                for row in [i, m + i] {
+                    z[row] *= im;
+                    for c in &mut system[row * 2 * m..(row + 1) * 2 * m] {
+                        *c *= im;
+                    }
+                }
+            }
+            coupling::solve(&mut system, &mut z);
+            let state = y.values_mut().iter_mut().zip(v.values_mut());
+            for (i, ((node, held), (y, v))) in nodes.iter_mut().zip(&held).zip(state).enumerate() {
+                *node = held.complete(*node, z[i], z[m + i]);
+                (*y, *v) = (node[2], node[3]);
+            }
+            crowd.finish_held(&nodes);
+            if !y.values().iter().chain(v.values()).all(|x| x.is_finite()) {
+                return Err(SolverError::BlewUp { t_s: t_s + h });
+            }
+            continue;
         }
         mp.predict(&y, &v, &q, &mut ys, &mut vs);
         q.values_mut().fill(0.0);

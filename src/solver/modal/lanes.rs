@@ -12,6 +12,7 @@
 //! run (not yet entered, or retired) is masked out of the sums there, as the scalar active set
 //! leaves it out.
 
+use super::coupling::{self, BodyHold, Held};
 use super::crest::Crest;
 use super::exact::{BodyPropagator, Propagator, mode_curvature, solve_near_identity};
 use super::groups::{PhaseClock, activation_order, sample_at};
@@ -96,6 +97,9 @@ struct Bodies<const W: usize> {
     g1: [Lanes<W>; 2],
     alpha: Lanes<W>,
     beta: Lanes<W>,
+    /// The quadratic hold's constants and κ per mode ([`coupling`], [`Slot::hold_coupling`]).
+    hold: BodyHold<Lanes<W>>,
+    kappa: Vec<[Lanes<W>; 4]>,
 }
 
 /// The k-th group to enter in each lane, with its inputs over the current block.
@@ -113,6 +117,10 @@ struct Slot<'a, const M: usize, const W: usize> {
     force: Vec<Lanes<W>>,
     on: Vec<Mask<W>>,
     body: Option<Bodies<W>>,
+    /// φ and the load at the middle of the block's step j (quadratic hold), zero where
+    /// `phi` is.
+    mid_phi: Vec<ModeLanes<M, W>>,
+    mid_force: Vec<Lanes<W>>,
 }
 
 impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
@@ -149,6 +157,8 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
             g1: [bp(|p| p.step.g1[0]), bp(|p| p.step.g1[1])],
             alpha: bp(|p| p.alpha_n_s_per_m),
             beta: bp(|p| p.beta_n_per_m),
+            hold: BodyHold::gather([&BodyHold::zero(); W]),
+            kappa: Vec::new(),
         });
         Slot {
             group,
@@ -159,7 +169,30 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
             force: vec![zero; BLOCK + 1],
             on: vec![[false; W]; BLOCK + 1],
             body,
+            mid_phi: Vec::new(),
+            mid_force: Vec::new(),
         }
+    }
+
+    /// Ready the slot for the coupling held quadratic: its bodies' constants among each
+    /// lane's modes (`held[l]`, their held steps) and room for the middle samples.
+    fn hold_coupling(&mut self, held: &[Vec<Held<f64>>], h: f64) {
+        self.mid_phi = vec![[Lanes::splat(0.0); M]; BLOCK];
+        self.mid_force = vec![Lanes::splat(0.0); BLOCK];
+        let Some(b) = &mut self.body else {
+            return;
+        };
+        let coefficients = self.group.map(|g| g.body);
+        let holds: [BodyHold<f64>; W] = std::array::from_fn(|l| {
+            coefficients[l].map_or_else(BodyHold::zero, |c| BodyHold::new(&c, h))
+        });
+        b.hold = BodyHold::gather(std::array::from_fn(|l| &holds[l]));
+        let kappa: Vec<Vec<[f64; 4]>> = (0..W)
+            .map(|l| coupling::kappa(coefficients[l].as_ref(), &held[l]).collect())
+            .collect();
+        b.kappa = (0..M)
+            .map(|i| std::array::from_fn(|r| Lanes::from_fn(|l| kappa[l][i][r])))
+            .collect();
     }
 
     /// The group enters lane `l`'s active set at half step `k` (a block's start), its body at
@@ -215,8 +248,11 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
             phi,
             force,
             on,
+            mid_phi,
+            mid_force,
             ..
         } = self;
+        let hold = !mid_force.is_empty();
         let (start_phi, phi) = phi.split_at_mut(1);
         let (start_force, force) = force.split_at_mut(1);
         let (phi, force, on) = (&mut phi[..n], &mut force[..n], &mut on[1..=n]);
@@ -229,22 +265,35 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
                     f.0[l] = 0.0;
                     o[l] = false;
                 }
+                for (p, f) in mid_phi.iter_mut().zip(mid_force.iter_mut()).take(n) {
+                    for p in p.iter_mut() {
+                        p.0[l] = 0.0;
+                    }
+                    f.0[l] = 0.0;
+                }
                 continue;
             }
             let (g, clock, modes) = (group[l], &mut clock[l], &models[l].modes[..]);
             let mut p0: [f64; M] = std::array::from_fn(|i| start_phi[0][i].0[l]);
             let mut f0 = start_force[0].0[l];
-            for (((p, f), o), d) in phi
+            for (j, (((p, f), o), d)) in phi
                 .iter_mut()
                 .zip(force.iter_mut())
                 .zip(on.iter_mut())
                 .zip(delta.iter_mut())
+                .enumerate()
             {
                 let mut pm = [0.0; M];
                 let mut fm = 0.0;
                 clock.advance(g, half);
                 if QUADRATIC {
                     fm = sample_at(g, clock, half, modes, &mut pm).1;
+                    if hold {
+                        for (p, v) in mid_phi[j].iter_mut().zip(pm) {
+                            p.0[l] = v;
+                        }
+                        mid_force[j].0[l] = fm;
+                    }
                 }
                 clock.advance(g, half);
                 let mut p1 = [0.0; M];
@@ -304,7 +353,13 @@ struct Modes<const M: usize, const W: usize> {
     inv_mass: ModeLanes<M, W>,
     damping: ModeLanes<M, W>,
     stiffness: ModeLanes<M, W>,
+    /// Every lane's held steps per mode when the coupling is held quadratic ([`coupling`]):
+    /// per lane as the slots' κ take them, and as lanes.
+    held: Option<LaneHelds<M, W>>,
 }
+
+/// The modes' held steps of every lane, per lane and as lanes.
+type LaneHelds<const M: usize, const W: usize> = (Vec<Vec<Held<f64>>>, [Held<Lanes<W>>; M]);
 
 impl<const M: usize, const W: usize> Modes<M, W> {
     fn new(lanes: &[&LaneRun<'_>; W], h: f64, quadratic: bool) -> Self {
@@ -320,6 +375,24 @@ impl<const M: usize, const W: usize> Modes<M, W> {
         let mode = |f: &dyn Fn(&super::ModeCoefficients) -> f64| -> ModeLanes<M, W> {
             std::array::from_fn(|i| Lanes::from_fn(|l| f(&lanes[l].model.modes[i])))
         };
+        // Runs share lanes only with the same kinds of groups: lane 0 says whether any has a
+        // body.
+        let bodies = lanes[0].model.groups.iter().any(|g| g.body.is_some());
+        let held = (quadratic && bodies).then(|| {
+            let per_lane: Vec<Vec<Held<f64>>> = lanes
+                .iter()
+                .map(|r| {
+                    r.model
+                        .modes
+                        .iter()
+                        .map(|md| Held::of_mode(md, h))
+                        .collect()
+                })
+                .collect();
+            let lanes =
+                std::array::from_fn(|i| Held::gather(std::array::from_fn(|l| &per_lane[l][i])));
+            (per_lane, lanes)
+        });
         Modes {
             e00: of(&|p| p.e[0][0]),
             e01: of(&|p| p.e[0][1]),
@@ -334,6 +407,7 @@ impl<const M: usize, const W: usize> Modes<M, W> {
             inv_mass: mode(&|m| 1.0 / m.mass_kg),
             damping: mode(&|m| m.damping_n_s_per_m / m.mass_kg),
             stiffness: mode(&|m| m.stiffness_n_per_m / m.mass_kg),
+            held,
         }
     }
 }
@@ -371,6 +445,11 @@ fn step_loop<const M: usize, const W: usize, const QUADRATIC: bool>(
     let mut slots: Vec<Slot<'_, M, W>> = (0..orders[0].len())
         .map(|at| Slot::new(&lanes, &orders, at, h))
         .collect();
+    if let Some((held, _)) = &md.held {
+        for slot in &mut slots {
+            slot.hold_coupling(held, h);
+        }
+    }
     let mut book: Vec<Lane<'_>> = lanes
         .iter()
         .map(|r| Lane {
@@ -555,6 +634,15 @@ fn advance_block<const M: usize, const W: usize, const QUADRATIC: bool>(
         for (p, phi) in inputs.point_phi.iter().enumerate() {
             recorded[j * points + p] = dot(phi, &ydd);
         }
+        // The lanes with a body on take the coupling held quadratic (the scalar loop's branch
+        // for them), the others the step below.
+        let held = md.held.as_ref().filter(|_| inputs.coupled.contains(&true));
+        let by_hold = held.map(|(_, held)| held_step(slots, held, &md.inv_mass, j, y, v, &q));
+        if by_hold.is_some() && inputs.coupled.iter().all(|&c| c) {
+            (*y, *v) = by_hold.unwrap_or((*y, *v));
+            count_finite(y, v, &mut finite);
+            continue;
+        }
         let (mut ys, mut vs) = (zeros, zeros);
         for i in 0..M {
             ys[i] = md.e00[i] * y[i] + md.e01[i] * v[i] + md.g0y[i] * q[i];
@@ -622,25 +710,112 @@ fn advance_block<const M: usize, const W: usize, const QUADRATIC: bool>(
             y[i] = ys[i] + md.g1y[i] * q[i];
             v[i] = vs[i] + md.g1v[i] * q[i];
         }
-        for slot in slots.iter_mut() {
-            if let Some(b) = &mut slot.body {
-                let phi = &slot.phi[j + 1];
-                let q1 = (b.c * dot(phi, v) + b.k * dot(phi, y)) * b.inv_m;
-                b.u = b.su + b.g1[0] * q1;
-                b.w = b.sw + b.g1[1] * q1;
+        match by_hold {
+            Some((yh, vh)) => {
+                for i in 0..M {
+                    y[i] = y[i].select(&inputs.coupled, yh[i]);
+                    v[i] = v[i].select(&inputs.coupled, vh[i]);
+                }
+            }
+            None => {
+                for slot in slots.iter_mut() {
+                    if let Some(b) = &mut slot.body {
+                        let phi = &slot.phi[j + 1];
+                        let q1 = (b.c * dot(phi, v) + b.k * dot(phi, y)) * b.inv_m;
+                        b.u = b.su + b.g1[0] * q1;
+                        b.w = b.sw + b.g1[1] * q1;
+                    }
+                }
             }
         }
-        let mut ok = [true; W];
-        for i in 0..M {
-            for ((ok, y), v) in ok.iter_mut().zip(y[i].is_finite()).zip(v[i].is_finite()) {
-                *ok &= y & v;
-            }
-        }
-        for (finite, ok) in finite.iter_mut().zip(ok) {
-            *finite += usize::from(ok);
-        }
+        count_finite(y, v, &mut finite);
     }
     finite
+}
+
+/// Count one more finite step in the lanes whose state (y, v) is finite.
+#[inline(always)]
+fn count_finite<const M: usize, const W: usize>(
+    y: &ModeLanes<M, W>,
+    v: &ModeLanes<M, W>,
+    finite: &mut [usize; W],
+) {
+    let mut ok = [true; W];
+    for i in 0..M {
+        for ((ok, y), v) in ok.iter_mut().zip(y[i].is_finite()).zip(v[i].is_finite()) {
+            *ok &= y & v;
+        }
+    }
+    for (finite, ok) in finite.iter_mut().zip(ok) {
+        *finite += usize::from(ok);
+    }
+}
+
+/// Most modes the lanes take, for the collocation system's fixed-size storage.
+const MAX_MODES: usize = 3;
+
+/// One step of the coupling held quadratic ([`coupling`]) in every lane, as the scalar loop
+/// takes it with a body on: from the start state (y, v) and the scaled start forcings `q`,
+/// the modal state at the step end; the bodies move to theirs. Meaningful in the lanes with a
+/// body in their active set.
+#[inline(always)]
+fn held_step<const M: usize, const W: usize>(
+    slots: &mut [Slot<'_, M, W>],
+    held: &[Held<Lanes<W>>; M],
+    inv_mass: &ModeLanes<M, W>,
+    j: usize,
+    y: &ModeLanes<M, W>,
+    v: &ModeLanes<M, W>,
+    q: &ModeLanes<M, W>,
+) -> (ModeLanes<M, W>, ModeLanes<M, W>) {
+    let zero = Lanes::splat(0.0);
+    let mut nodes: [[Lanes<W>; 4]; M] = std::array::from_fn(|i| held[i].predict(y[i], v[i], q[i]));
+    let (mut z, mut system) = ([zero; 2 * MAX_MODES], [zero; 4 * MAX_MODES * MAX_MODES]);
+    let (z, system) = (&mut z[..2 * M], &mut system[..4 * M * M]);
+    for slot in slots.iter_mut() {
+        let (pm, p1) = (&slot.mid_phi[j], &slot.phi[j + 1]);
+        let (fm, f1) = (slot.mid_force[j], slot.force[j + 1]);
+        match &mut slot.body {
+            Some(b) => {
+                let at = b.hold.held.predict(b.u, b.w, b.forcing);
+                (b.su, b.sw) = (at[2], at[3]);
+                coupling::assemble(&b.hold, &b.kappa, at, [fm, f1], pm, p1, &nodes, z, system);
+            }
+            None => {
+                for i in 0..M {
+                    z[i] += pm[i] * fm;
+                    z[M + i] += p1[i] * f1;
+                }
+            }
+        }
+    }
+    for (i, im) in inv_mass.iter().enumerate() {
+        for row in [i, M + i] {
+            z[row] *= *im;
+            for c in &mut system[row * 2 * M..(row + 1) * 2 * M] {
+                *c *= *im;
+            }
+        }
+    }
+    coupling::solve(system, z);
+    for (i, (node, held)) in nodes.iter_mut().zip(held).enumerate() {
+        *node = held.complete(*node, z[i], z[M + i]);
+    }
+    for slot in slots.iter_mut() {
+        if let Some(b) = &mut slot.body {
+            [b.u, b.w] = coupling::finish_body(
+                &b.hold,
+                [b.su, b.sw],
+                &slot.mid_phi[j],
+                &slot.phi[j + 1],
+                &nodes,
+            );
+        }
+    }
+    (
+        std::array::from_fn(|i| nodes[i][2]),
+        std::array::from_fn(|i| nodes[i][3]),
+    )
 }
 
 /// Make lane `l`'s active set that of the step starting at half step `k`, as

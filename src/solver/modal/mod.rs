@@ -13,6 +13,7 @@
 //! groups on the structure during the step (an active set ordered by entry time, [`groups`];
 //! for the exact scheme held as columns over the walkers, [`crowd`]), and specialise the loops over modes at compile time for one to three modes ([`vector`]).
 
+mod coupling;
 pub mod crest;
 mod crowd;
 mod exact;

@@ -11,13 +11,14 @@
 //! - RK4: its amplitude error (ω h)⁴/144 per radian over the ≈ 1/(2ζ) radians a resonant
 //!   response remembers, (ω h)⁴/144 · 1/(2 ζ_min), at f_r;
 //! - exact propagators: a term held linear over a step is off by (ω h)²/12 in amplitude, the
-//!   load at its highest harmonic f_l with `exact`; the quadratic hold of the load is off by
-//!   (ω h)⁴/2880 at f_l;
-//! - the SMD coupling, held linear in both the modes and the bodies ([`CouplingError`]):
-//!   each body's interaction force is off by h² (ω² + ω_b² + 2 i ζ_b ω_b ω)/12 at a deck
-//!   motion of frequency ω, which moves each mode's resonance; the largest amplitude error
-//!   that moves, over every frequency a load could drive, is the structure's term, and the
-//!   body peak adds its own (ω_b h)²/12 to it.
+//!   load at its highest harmonic f_l with `exact`; a term held quadratic through the step's
+//!   start, middle and end is off by (ω h)⁴/960 (the load at f_l with `exact_quadratic`);
+//! - the SMD coupling, held as the load is in both the modes and the bodies
+//!   ([`CouplingError`]): each body's interaction force is off by e (ω² + ω_b² + 2 i ζ_b ω_b ω)/ω²
+//!   at a deck motion of frequency ω, e the hold's own error ((ω h)²/12 linear, (ω h)⁴/960
+//!   quadratic), which moves each mode's resonance; the largest amplitude error that moves,
+//!   over every frequency a load could drive, is the structure's term, and the body peak adds
+//!   its own share e |ω_b² + 2 i ζ_b ω_b ω|/ω² to it.
 
 use super::Integrator;
 use crate::pedestrian::linear::{Body, LinearPedestrian, Pacing};
@@ -54,31 +55,52 @@ pub struct StepBounds {
     pub damping_ratio: f64,
 }
 
-/// The error of the SMD coupling held linear over a step, per h² (docs/models.md "Default
-/// step"). With the body's forcing (c_p u̇_s + k_p u_s)/m_p and the mode's forcing φ F_int
-/// each held linear, a deck motion u_s at ω gives an interaction force F_int = Z(ω) u_s, with
+/// The error of the SMD coupling held over a step, per h² for the linear hold (`exact`) and per
+/// h⁴ for the quadratic (`exact_quadratic`) (docs/models.md "Default step"). With the body's
+/// forcing (c_p u̇_s + k_p u_s)/m_p and the mode's forcing φ F_int each held so, a deck motion
+/// u_s at ω gives an interaction force F_int = Z(ω) u_s, with
 /// Z = m_p ω² (k_p + i ω c_p)/(k_p − m_p ω² + i ω c_p), off by the relative error
-/// ε = h² (ω² + (k_p + i ω c_p)/m_p)/12. On mode i that is an error ΔK = Σ φ² ε Z in its
+/// ε = e (ω² + (k_p + i ω c_p)/m_p)/ω², e = (ω h)²/12 (linear) or (ω h)⁴/960 (quadratic). On
+/// mode i that is an error ΔK = Σ φ² ε Z in its
 /// coupled dynamic stiffness K = k_i − m_i ω² + i ω c_i − Σ φ² Z, and its response at ω is
 /// off by Re(ΔK/K) in amplitude. Near a resonance, where the real part of K crosses zero and
 /// its imaginary part holds it, the largest |Re(ΔK/K)| over the frequencies a load can drive
 /// there is (|Im ΔK| + |ΔK|)/(2 |Im K|); away from one it is at most |ΔK/K|.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CouplingError {
-    /// Largest amplitude error of a mode's coupled response, per h², 1/s²: every body at the
-    /// largest |φ| of the mode (the error grows with the bodies' share of the coupled
-    /// stiffness), read over a grid through the coupled resonances.
+    /// Largest amplitude error of a mode's coupled response under the linear hold, per h²,
+    /// 1/s²: every body at the largest |φ| of the mode (the error grows with the bodies'
+    /// share of the coupled stiffness), read over a grid through the coupled resonances.
     pub structure_per_s2: f64,
-    /// The stiffest body's ω_b²/12, 1/s²: the part of the interaction force's error that
-    /// the body's own acceleration shows at every frequency, on top of the deck's.
+    /// The stiffest body's ω_b²/12, 1/s²: the part of the interaction force's error under the
+    /// linear hold that the body's own acceleration shows at every frequency, on top of the
+    /// deck's.
     pub body_per_s2: f64,
+    /// [`Self::structure_per_s2`] under the quadratic hold, per h⁴, 1/s⁴.
+    pub structure_per_s4: f64,
+    /// The body's own share under the quadratic hold, per h⁴, 1/s⁴: ω² |ω_b² + i ω c_p/m_p|/960
+    /// at the run's highest response frequency ω, the largest over the bodies.
+    pub body_per_s4: f64,
+}
+
+/// How much more the quadratic hold's error per h⁴ is than the linear one's per h², at ω:
+/// (ω h)⁴/960 against (ω h)²/12, so ω² 12/960.
+fn quadratic_per_linear(w: f64) -> f64 {
+    w * w / 80.0
 }
 
 impl CouplingError {
     /// The coupling error of the SMD bodies among `pedestrians` on `structure`; None without
     /// SMD bodies. `drive_hz` is the highest load harmonic (with the stiffest body, the
     /// highest frequency anything drives the deck at off a resonance).
-    fn of(structure: &Structure, pedestrians: &[LinearPedestrian], drive_hz: f64) -> Option<Self> {
+    /// `response_hz` is the highest response frequency (the body's own share of the quadratic
+    /// hold is taken there).
+    fn of(
+        structure: &Structure,
+        pedestrians: &[LinearPedestrian],
+        drive_hz: f64,
+        response_hz: f64,
+    ) -> Option<Self> {
         // Per group: N m_p, N k_p, N c_p (a synchronised group is one body of N times each).
         let bodies: Vec<(f64, f64, f64)> = pedestrians
             .iter()
@@ -99,17 +121,26 @@ impl CouplingError {
         }
         let body_omega_sq = bodies.iter().map(|&(m, k, _)| k / m).fold(0.0, f64::max);
         let drive = TAU * drive_hz;
-        let structure_per_s2 = structure
+        let [structure_per_s2, structure_per_s4] = structure
             .modes
             .iter()
             .map(|mode| {
                 let phi = shape_max(mode, structure.length_m);
                 mode_error(mode, phi * phi, &bodies, body_omega_sq.sqrt().max(drive))
             })
+            .fold([0.0_f64, 0.0_f64], |[a, b], [x, y]| [a.max(x), b.max(y)]);
+        let w = TAU * response_hz;
+        let body_per_s4 = bodies
+            .iter()
+            .map(|&(m, k, c)| {
+                Complex::new(k / m, w * c / m).norm() * quadratic_per_linear(w) / 12.0
+            })
             .fold(0.0, f64::max);
         Some(Self {
             structure_per_s2,
             body_per_s2: body_omega_sq / 12.0,
+            structure_per_s4,
+            body_per_s4,
         })
     }
 }
@@ -133,9 +164,9 @@ fn shape_max(mode: &Mode, length_m: f64) -> f64 {
     }
 }
 
-/// [`CouplingError::structure_per_s2`] of one mode, the bodies at φ² = `phi_sq`; frequencies
-/// above `drive` (rad/s) count only at a resonance.
-fn mode_error(mode: &Mode, phi_sq: f64, bodies: &[(f64, f64, f64)], drive: f64) -> f64 {
+/// [`CouplingError::structure_per_s2`] and [`CouplingError::structure_per_s4`] of one mode, the
+/// bodies at φ² = `phi_sq`; frequencies above `drive` (rad/s) count only at a resonance.
+fn mode_error(mode: &Mode, phi_sq: f64, bodies: &[(f64, f64, f64)], drive: f64) -> [f64; 2] {
     let (mi, wi) = (mode.mass_kg, mode.omega());
     let (ki, ci) = (mode.stiffness_n_per_m(), mode.damping_n_s_per_m());
     let added_kg: f64 = bodies.iter().map(|b| phi_sq * b.0).sum();
@@ -169,18 +200,22 @@ fn mode_error(mode: &Mode, phi_sq: f64, bodies: &[(f64, f64, f64)], drive: f64) 
         let sign = |g: usize| grid[g].2.re < 0.0;
         (g > 0 && sign(g - 1) != sign(g)) || (g + 1 < grid.len() && sign(g + 1) != sign(g))
     };
+    let error = |dk: Complex<f64>, g: usize| {
+        let (w, _, k) = grid[g];
+        if k.re.abs() <= 2.0 * k.im.abs() || crosses(g) {
+            (dk.im.abs() + dk.norm()) / (2.0 * k.im.abs())
+        } else if w <= 1.1 * drive {
+            dk.norm() / k.norm()
+        } else {
+            0.0
+        }
+    };
     (0..grid.len())
         .map(|g| {
-            let (w, dk, k) = grid[g];
-            if k.re.abs() <= 2.0 * k.im.abs() || crosses(g) {
-                (dk.im.abs() + dk.norm()) / (2.0 * k.im.abs())
-            } else if w <= 1.1 * drive {
-                dk.norm() / k.norm()
-            } else {
-                0.0
-            }
+            let (w, dk, _) = grid[g];
+            [error(dk, g), error(dk * quadratic_per_linear(w), g)]
         })
-        .fold(0.0, f64::max)
+        .fold([0.0_f64, 0.0_f64], |[a, b], [x, y]| [a.max(x), b.max(y)])
 }
 
 impl StepBounds {
@@ -212,7 +247,7 @@ impl StepBounds {
         Self {
             frequency_hz,
             load_hz,
-            coupling: CouplingError::of(structure, pedestrians, load_hz),
+            coupling: CouplingError::of(structure, pedestrians, load_hz, frequency_hz),
             damping_ratio,
         }
     }
@@ -224,15 +259,23 @@ impl StepBounds {
         let wh = |hz: f64| TAU * hz * dt_s;
         let linear = |hz: f64| wh(hz) * wh(hz) / 12.0;
         let peak = 3.0 * wh(self.frequency_hz).powi(4) / 128.0;
-        let coupling = self
-            .coupling
-            .map_or(0.0, |c| dt_s * dt_s * (c.structure_per_s2 + c.body_per_s2));
+        let h2 = dt_s * dt_s;
         let scheme = match integrator {
             Integrator::Rk4 => {
                 wh(self.frequency_hz).powi(4) / 144.0 / (2.0 * self.damping_ratio.max(1e-3))
             }
-            Integrator::Exact => linear(self.load_hz) + coupling,
-            Integrator::ExactQuadratic => wh(self.load_hz).powi(4) / 2880.0 + coupling,
+            Integrator::Exact => {
+                linear(self.load_hz)
+                    + self
+                        .coupling
+                        .map_or(0.0, |c| h2 * (c.structure_per_s2 + c.body_per_s2))
+            }
+            Integrator::ExactQuadratic => {
+                wh(self.load_hz).powi(4) / 960.0
+                    + self
+                        .coupling
+                        .map_or(0.0, |c| h2 * h2 * (c.structure_per_s4 + c.body_per_s4))
+            }
         };
         peak + scheme
     }
