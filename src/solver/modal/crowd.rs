@@ -592,7 +592,8 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
     }
 
     /// Add the load curvature over the step, φ(x_m) F_m − (φ(x_0) F_0 + φ(x_1) F_1)/2 (N, per
-    /// mode), to `delta`: the walking load alone, since the coupling is held linear.
+    /// mode), to `delta`: the walking load, in the steps with no body on (with one, the step is
+    /// the collocation of [`coupling`]).
     #[inline(always)]
     pub(super) fn load_curvature(&self, delta: &mut V) {
         let c = &self.cols;

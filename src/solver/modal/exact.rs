@@ -12,6 +12,10 @@
 //! The end forcings depend on the end state, so each step solves (I − Q) q1 = b for the modal
 //! forcings, where Q (O(h) small, from the bodies only) depends on φ alone: the state enters
 //! the step through a few multiply-adds, which is what makes this faster than RK4.
+//!
+//! With the quadratic hold and a body on, a step is the collocation of [`coupling`]: the
+//! forcings held quadratic through the step's start, middle and end, (q_m, q1) solved for
+//! together. A step with no body on is the same either way.
 
 use super::coupling::{self, Held};
 use super::crowd::Crowd;
@@ -204,6 +208,45 @@ pub(super) fn solve_near_identity(q: &mut [f64], b: &mut [f64]) {
     }
 }
 
+/// One step of the coupling held quadratic ([`coupling`]) with a body on: (y, v) move from the
+/// step start, with `q` the scaled start forcings, to the step end, and so do the bodies.
+/// Kept out of [`step_loop`]'s body so that the steps with no body on compile as they did.
+#[inline(never)]
+fn held_step<V: ModeVector>(
+    crowd: &mut Crowd<'_, V>,
+    modes: &[ModeCoefficients],
+    held: &[Held<f64>],
+    inv_mass: &V,
+    (nodes, z, system): (&mut [[f64; 4]], &mut [f64], &mut [f64]),
+    (y, v): (&mut V, &mut V),
+    q: &V,
+) {
+    let m = held.len();
+    crowd.sample_step(modes);
+    let state = y.values().iter().zip(v.values()).zip(q.values());
+    for ((node, held), ((y, v), q)) in nodes.iter_mut().zip(held).zip(state) {
+        *node = held.predict(*y, *v, *q);
+    }
+    z.fill(0.0);
+    system.fill(0.0);
+    crowd.assemble(nodes, z, system);
+    for (i, im) in inv_mass.values().iter().enumerate() {
+        for row in [i, m + i] {
+            z[row] *= im;
+            for c in &mut system[row * 2 * m..(row + 1) * 2 * m] {
+                *c *= im;
+            }
+        }
+    }
+    coupling::solve(system, z);
+    let state = y.values_mut().iter_mut().zip(v.values_mut());
+    for (i, ((node, held), (y, v))) in nodes.iter_mut().zip(held).zip(state).enumerate() {
+        *node = held.complete(*node, z[i], z[m + i]);
+        (*y, *v) = (node[2], node[3]);
+    }
+    crowd.finish_held(nodes);
+}
+
 /// The exact-propagator scheme (module docs): with `QUADRATIC`, the walking load is held
 /// quadratic through its samples at the step's start, middle and end
 /// ([`Integrator::ExactQuadratic`](super::Integrator::ExactQuadratic)); without, linear through
@@ -282,29 +325,16 @@ pub(super) fn step_loop<V: ModeVector, const QUADRATIC: bool>(
             break;
         }
         if QUADRATIC && crowd.coupled() {
-            crowd.sample_step(modes);
-            let state = y.values().iter().zip(v.values()).zip(q.values());
-            for ((node, held), ((y, v), q)) in nodes.iter_mut().zip(&held).zip(state) {
-                *node = held.predict(*y, *v, *q);
-            }
-            z.fill(0.0);
-            system.fill(0.0);
-            crowd.assemble(&nodes, &mut z, &mut system);
-            for (i, im) in inv_mass.values().iter().enumerate() {
-                for row in [i, m + i] {
-                    z[row] *= im;
-                    for c in &mut system[row * 2 * m..(row + 1) * 2 * m] {
-                        *c *= im;
-                    }
-                }
-            }
-            coupling::solve(&mut system, &mut z);
-            let state = y.values_mut().iter_mut().zip(v.values_mut());
-            for (i, ((node, held), (y, v))) in nodes.iter_mut().zip(&held).zip(state).enumerate() {
-                *node = held.complete(*node, z[i], z[m + i]);
-                (*y, *v) = (node[2], node[3]);
-            }
-            crowd.finish_held(&nodes);
+            let scratch = (&mut nodes[..], &mut z[..], &mut system[..]);
+            held_step(
+                &mut crowd,
+                modes,
+                &held,
+                &inv_mass,
+                scratch,
+                (&mut y, &mut v),
+                &q,
+            );
             if !y.values().iter().chain(v.values()).all(|x| x.is_finite()) {
                 return Err(SolverError::BlewUp { t_s: t_s + h });
             }

@@ -46,9 +46,10 @@ pub enum Integrator {
     /// for accuracy rather than stability.
     Exact,
     /// [`Integrator::Exact`] with the walking load held quadratic over the step, through its
-    /// samples at t, t + h/2 and t + h (the coupling stays linear): the load's error falls to
-    /// fourth order, so a step several times larger holds RK4's accuracy (docs/models.md
-    /// "Default step"). The default for MF/SMD runs.
+    /// samples at t, t + h/2 and t + h, and with SMD bodies on the coupling too (each mode's
+    /// and each body's forcing, the middle and end values implicit): the errors fall to fourth
+    /// order, so a step several times larger holds RK4's accuracy (docs/models.md "Default
+    /// step"). The default for MF/SMD runs.
     ExactQuadratic,
 }
 

@@ -49,7 +49,7 @@ pub struct StepBounds {
     pub frequency_hz: f64,
     /// Highest load harmonic, Hz: the load hold's.
     pub load_hz: f64,
-    /// How the SMD coupling's linear hold errs; None without SMD bodies.
+    /// How the SMD coupling's hold errs; None without SMD bodies.
     pub coupling: Option<CouplingError>,
     /// Smallest modal damping ratio (bounds how long RK4's error accumulates).
     pub damping_ratio: f64,
