@@ -172,3 +172,165 @@ fn crowd_path_is_within_tolerance_of_rk4() {
         assert!(bodies >= 6, "{bodies} bodies");
     }
 }
+
+/// The global allocator of the test binary, counting this thread's allocations so that a
+/// test can tell whether a solve allocates per step (other tests run on other threads).
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+// SAFETY: every call is forwarded to the system allocator unchanged; the counter is a
+// thread-local `Cell` with a const initialiser and no destructor, so it never allocates.
+unsafe impl std::alloc::GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        ALLOCATIONS.with(|a| a.set(a.get() + 1));
+        // SAFETY: the caller's contract is the system allocator's.
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        // SAFETY: `ptr` came from `alloc` above, i.e. from the system allocator.
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|a| a.set(a.get() + 1));
+        // SAFETY: as for `alloc` and `dealloc`.
+        unsafe { std::alloc::System.realloc(ptr, layout, size) }
+    }
+}
+
+#[global_allocator]
+static COUNTING: Counting = Counting;
+
+/// Allocations made on this thread by `f`.
+fn allocations(f: impl FnOnce()) -> u64 {
+    let before = ALLOCATIONS.with(|a| a.get());
+    f();
+    ALLOCATIONS.with(|a| a.get()) - before
+}
+
+/// A solve of the crowd path allocates per run, never per step, at any mode count: six slow
+/// walkers (MF, SMD and a mode-sign code load, a pacing history) on for the whole run cost
+/// about the same allocations over 3 s as over 9 s, for one, two, four and five modes (four
+/// and more take the heap vectors; there without the bodies, see below).
+#[test]
+fn crowd_path_allocates_nothing_per_step() {
+    let history =
+        Arc::new(PacingHistory::new(vec![(0.0, 1.7), (2.0, 2.0)]).expect("a valid history"));
+    let walkers: Vec<LinearPedestrian> = (0..6u32)
+        .map(|i| {
+            let fi = f64::from(i);
+            let mut p = group(70.0 + fi, 1, 1.7 + 0.05 * fi, 0.2, 0.4, i % 2 == 0);
+            p.harmonics = Harmonic::with_default_phases(&[0.4, 0.1, 0.05]);
+            p.enter_at_s = 0.1 * fi;
+            if i == 3 {
+                p.pacing = Pacing::History(history.clone());
+            }
+            if i == 5 {
+                p.body = Body::CodeForce(CodeLoad {
+                    zero_mean: false,
+                    mode_sign: true,
+                });
+            }
+            p
+        })
+        .collect();
+    let force_only: Vec<LinearPedestrian> = walkers
+        .iter()
+        .filter(|p| !matches!(p.body, Body::Smd(_)))
+        .cloned()
+        .collect();
+    for modes in [1, 2, 4, 5] {
+        let structure = deck(modes);
+        // The SMD coupling rows (the `hold` work) still build a heap vector per mode and step
+        // at four modes and more: bodies only where the rows are arrays.
+        let walkers = if modes <= 3 { &walkers } else { &force_only };
+        for integrator in [Integrator::Exact, Integrator::ExactQuadratic] {
+            let count = |duration_s: f64| {
+                let s = SolverSettings {
+                    duration_s: Some(duration_s),
+                    ..settings(integrator, 0.001)
+                };
+                allocations(|| {
+                    solve(&structure, walkers, &s).expect("the crowd solves");
+                })
+            };
+            // The output vectors may grow by doubling (a few allocations); 6 000 more steps
+            // with six walkers on would cost thousands if a step allocated.
+            let (short, long) = (count(3.0), count(9.0));
+            assert!(
+                long <= short + 8,
+                "{modes} modes, {integrator:?}: {short} allocations over 3 s, {long} over 9 s"
+            );
+        }
+    }
+}
+
+/// The channel `name` of a recorded series, as float bits.
+fn channel_bits(r: &ModalResponse, name: &str) -> Vec<u64> {
+    let series = r.series.as_ref().expect("the series are recorded");
+    let (_, values) = series
+        .channels
+        .iter()
+        .find(|(n, _)| n == name)
+        .unwrap_or_else(|| panic!("no channel {name}"));
+    values.iter().map(|v| v.to_bits()).collect()
+}
+
+/// One walker on the crowd path (its blocks of steps ahead carried over many block ends, at
+/// the step the walker enters and the step it leaves): with three modes and a recorded
+/// series it gives the lanes' samples to the bit, and with four modes (the heap vectors) an
+/// MF walker's first three modal displacements are the three-mode run's to the bit (MF
+/// modes do not couple). A history pacing and a constant rate, both holds.
+#[test]
+fn lone_walker_on_the_crowd_path_equals_the_lanes_and_the_heap_vectors() {
+    let history = Arc::new(
+        PacingHistory::new(vec![(0.0, 1.8), (5.0, 2.1), (11.0, 1.7)]).expect("a valid history"),
+    );
+    for (case, history) in [("constant rate", None), ("history", Some(history))] {
+        let mut walker = group(74.0, 1, 1.83, 1.3, 0.4, false);
+        walker.harmonics = Harmonic::with_default_phases(&[0.4, 0.1, 0.06]);
+        walker.enter_at_s = 0.37;
+        if let Some(h) = history {
+            walker.pacing = Pacing::History(h);
+        }
+        for integrator in [Integrator::Exact, Integrator::ExactQuadratic] {
+            let s = SolverSettings {
+                record_series: true,
+                ..settings(integrator, 0.003)
+            };
+            let three = deck(3);
+            let alone = solve(&three, std::slice::from_ref(&walker), &s).expect("solves");
+            let runs: Vec<Vec<LinearPedestrian>> = (0..4)
+                .map(|i| {
+                    let mut w = walker.clone();
+                    w.mass_kg += f64::from(i);
+                    vec![w]
+                })
+                .collect();
+            let jobs: Vec<modal::Job<'_>> = runs.iter().map(|r| (&three, &r[..], &s)).collect();
+            assert_eq!(
+                modal::lane_batches(&jobs, 4),
+                vec![4],
+                "{case}: one lane batch"
+            );
+            let laned = modal::solve_batch(&jobs, 4);
+            let lane = laned[0].as_ref().expect("solves in lanes");
+            assert!(
+                bits(&alone) == bits(lane),
+                "{case}, {integrator:?}: the lone walker's crowd path differs from the lanes"
+            );
+            let four = solve(&deck(4), std::slice::from_ref(&walker), &s).expect("solves");
+            for mode in 1..=3 {
+                let name = format!("y_mode{mode}_m");
+                assert!(
+                    channel_bits(&alone, &name) == channel_bits(&four, &name),
+                    "{case}, {integrator:?}: {name} with four modes differs from three"
+                );
+            }
+        }
+    }
+}

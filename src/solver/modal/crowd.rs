@@ -554,15 +554,12 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
         let c = &self.cols;
         let [p0, pm, p1] = &c.phi;
         let [f0, fm, f1] = &c.force;
-        let mut acc = delta.clone();
         let shapes = p0.iter().zip(pm).zip(p1);
-        for (((p0, pm), p1), ((f0, fm), f1)) in shapes.zip(f0.iter().zip(fm).zip(f1)) {
-            let shapes = p0.values().iter().zip(pm.values()).zip(p1.values());
-            for (d, ((p0, pm), p1)) in acc.values_mut().iter_mut().zip(shapes) {
-                *d += pm * fm - 0.5 * (p0 * f0 + p1 * f1);
-            }
-        }
-        *delta = acc;
+        let terms = shapes.zip(f0.iter().zip(fm).zip(f1));
+        accumulate(delta, terms, |(((p0, pm), p1), ((f0, fm), f1)), i| {
+            let (p0, pm, p1) = (p0.values()[i], pm.values()[i], p1.values()[i]);
+            pm * fm - 0.5 * (p0 * f0 + p1 * f1)
+        });
     }
 
     /// Add the end-of-step load to `load` as far as it is known from the modes' predictors
@@ -672,11 +669,36 @@ impl<'a, V: ModeVector> Crowd<'a, V> {
 /// load += Σ_w φ_w F_w over the walkers in entry order, one addition per walker and mode.
 #[inline(always)]
 fn add_loads<V: ModeVector>(phi: &[V], force_n: &[f64], load: &mut V) {
-    let mut acc = load.clone();
-    for (phi, &f) in phi.iter().zip(force_n) {
-        for (l, p) in acc.values_mut().iter_mut().zip(phi.values()) {
-            *l += p * f;
+    accumulate(load, phi.iter().zip(force_n), |(phi, f), i| {
+        phi.values()[i] * f
+    });
+}
+
+/// out_i += Σ_t term(t, i) over `terms` in order, one addition per term and mode i: in a
+/// local for one to three modes (kept in registers), mode by mode for more (no copy of
+/// `out`, so no allocation with the heap vectors).
+#[inline(always)]
+fn accumulate<V: ModeVector, T: Copy>(
+    out: &mut V,
+    terms: impl Iterator<Item = T> + Clone,
+    term: impl Fn(T, usize) -> f64,
+) {
+    let out = out.values_mut();
+    let m = out.len();
+    if m <= 3 {
+        let mut acc = [0.0; 3];
+        acc[..m].copy_from_slice(out);
+        for t in terms {
+            for (i, a) in acc[..m].iter_mut().enumerate() {
+                *a += term(t, i);
+            }
+        }
+        out.copy_from_slice(&acc[..m]);
+    } else {
+        for (i, o) in out.iter_mut().enumerate() {
+            for t in terms.clone() {
+                *o += term(t, i);
+            }
         }
     }
-    *load = acc;
 }
