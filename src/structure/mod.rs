@@ -6,7 +6,7 @@ pub mod expr;
 mod shape;
 
 pub use direction::Direction;
-pub use shape::{GridPoint, ModeShape, ShapeExpr, ShapeTable};
+pub use shape::{GridPoint, ModeShape, ShapeExpr, ShapeTable, TableLanes};
 
 use std::f64::consts::PI;
 

@@ -225,6 +225,61 @@ impl ShapeTable {
     }
 }
 
+/// `W` shape tables read side by side, one per lane, for the lanes kernel
+/// (`solver::modal::lanes`): each lane's spacing and samples at hand, and one lookup for all
+/// lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct TableLanes<'a, const W: usize> {
+    inv_dx: [f64; W],
+    values: [&'a [f64]; W],
+}
+
+impl ShapeTable {
+    /// Lane `l` reads `tables[l]`.
+    pub fn lanes<const W: usize>(tables: [&ShapeTable; W]) -> TableLanes<'_, W> {
+        TableLanes {
+            inv_dx: tables.map(|t| t.inv_dx),
+            values: tables.map(|t| &t.values[..]),
+        }
+    }
+}
+
+impl<const W: usize> TableLanes<'_, W> {
+    /// [`ShapeTable::value`] of lane `l`'s table at `x_m[l]`, for every lane: per lane the
+    /// same operations, with the off-grid and last-sample cases selected instead of branched
+    /// to, so that the lanes' arithmetic runs side by side and the bits stay.
+    #[inline(always)]
+    pub fn values(&self, x_m: &[f64; W]) -> [f64; W] {
+        let mut s = [0.0; W];
+        for l in 0..W {
+            s[l] = x_m[l] * self.inv_dx[l];
+        }
+        let mut out = [0.0; W];
+        for l in 0..W {
+            let (v, s) = (self.values[l], s[l]);
+            let len = v.len();
+            // A table has two samples or more (`tabulate`); a shorter one reads as zero.
+            if len < 2 {
+                continue;
+            }
+            let i = s as i64 as usize;
+            // Wraps only for x < 0 (a negative s), whose result is dropped below.
+            let next = i.wrapping_add(1);
+            let j = i.min(len - 2);
+            let (a, b) = (v[j], v[j + 1]);
+            let between = a + (s - i as i64 as f64) * (b - a);
+            let last = if next == len && s <= i as f64 {
+                v[len - 1]
+            } else {
+                0.0
+            };
+            let on_grid = if next < len { between } else { last };
+            out[l] = if x_m[l] < 0.0 { 0.0 } else { on_grid };
+        }
+        out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -281,6 +336,59 @@ mod tests {
             half_waves: 1,
         };
         assert!(!sine.tabulate(2.0, 0.5).has_non_finite());
+    }
+
+    /// The lane lookup gives [`ShapeTable::value`]'s bits everywhere: inside, on and
+    /// between samples, at the last sample, just past it, off both ends, at −0, NaN and
+    /// infinities, each lane on its own table.
+    #[test]
+    fn lane_lookup_keeps_the_bits_of_value() {
+        let a = ModeShape::Sine {
+            length_m: 63.0,
+            half_waves: 1,
+        }
+        .tabulate(63.0, 0.01);
+        let b = ModeShape::Table(vec![(0.0, 0.3), (2.0, -1.0), (3.0, 0.7)]).tabulate(3.0, 0.7);
+        let last_b = 3.0 / b.dx_m() * b.dx_m();
+        let xs = [
+            0.0,
+            -0.0,
+            1.234,
+            31.5,
+            62.99,
+            63.0,
+            63.0 + 1e-12,
+            -1e-300,
+            -1.0,
+            -5.0,
+            70.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            2.1,
+            2.8,
+            last_b,
+            2.9999999999,
+            3.0,
+            1e300,
+        ];
+        for chunk in xs.chunks(4) {
+            for tables in [[&a, &b, &a, &b], [&b, &a, &b, &a]] {
+                let x: [f64; 4] = std::array::from_fn(|l| chunk.get(l).copied().unwrap_or(0.5));
+                let got = ShapeTable::lanes(tables).values(&x);
+                for l in 0..4 {
+                    let want = tables[l].value(x[l]);
+                    assert_eq!(
+                        got[l].to_bits(),
+                        want.to_bits(),
+                        "x = {:e}: {} against {}",
+                        x[l],
+                        got[l],
+                        want
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -15,6 +15,7 @@
 use super::crest::Crest;
 use super::exact::{BodyPropagator, Propagator, mode_curvature, solve_near_identity};
 use super::groups::{PhaseClock, activation_order, sample_at};
+use super::lanesample::{LaneSample, LaneSampler};
 use super::lanevec::{Lanes, Mask, dot};
 use super::record::Outputs;
 use super::{Group, Integrator, LinearSystem};
@@ -103,7 +104,7 @@ struct Slot<'a, const M: usize, const W: usize> {
     group: [&'a Group; W],
     /// Position of the group in its run's input.
     index: [usize; W],
-    clock: [PhaseClock; W],
+    sampler: LaneSampler<'a, M, W>,
     /// Whether the group is in its lane's active set.
     present: Mask<W>,
     /// φ per mode, the load and whether the group is on, at the block's samples (0 its start,
@@ -116,7 +117,13 @@ struct Slot<'a, const M: usize, const W: usize> {
 }
 
 impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
-    fn new(lanes: &[&'a LaneRun<'_>; W], orders: &[Vec<usize>], at: usize, h: f64) -> Self {
+    fn new(
+        lanes: &[&'a LaneRun<'_>; W],
+        models: &[&'a LinearSystem; W],
+        orders: &[Vec<usize>],
+        at: usize,
+        h: f64,
+    ) -> Self {
         let index: [usize; W] = std::array::from_fn(|l| orders[l][at]);
         let group: [&Group; W] = std::array::from_fn(|l| &lanes[l].model.groups[index[l]]);
         let half = 0.5 * h;
@@ -153,7 +160,7 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
         Slot {
             group,
             index,
-            clock: std::array::from_fn(|l| PhaseClock::at(group[l], 0, half)),
+            sampler: LaneSampler::new(group, models, half),
             present: [false; W],
             phi: vec![[zero; M]; BLOCK + 1],
             force: vec![zero; BLOCK + 1],
@@ -167,7 +174,7 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
     fn enter(&mut self, l: usize, k: u64, half: f64, model: &LinearSystem) {
         let g = self.group[l];
         self.present[l] = true;
-        self.clock[l] = PhaseClock::at(g, k, half);
+        self.sampler.enter(l, k, half);
         if let Some(b) = &mut self.body {
             for x in [&mut b.u, &mut b.w, &mut b.su, &mut b.sw, &mut b.forcing] {
                 x.0[l] = 0.0;
@@ -175,7 +182,8 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
             b.max[l] = Crest::default();
         }
         let mut phi = [0.0; M];
-        let (on, force) = sample_at(g, &self.clock[l], half, &model.modes, &mut phi);
+        let clock = PhaseClock::at(g, k, half);
+        let (on, force) = sample_at(g, &clock, half, &model.modes, &mut phi);
         self.store(0, l, &phi, force, on);
     }
 
@@ -195,72 +203,47 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
         self.on[at][l] = on;
     }
 
-    /// Sample the ends of the next `n` steps (and, with `QUADRATIC`, their middles), as the
-    /// scalar loop's active group does step by step, in the lanes where the group is in the
-    /// active set of a `live` lane (zero elsewhere); add its load curvature over each step to
-    /// `delta`. A lane at a time, so that its clock and its shape samples stay in registers
-    /// and its table reads run in one direction.
+    /// Sample the ends of the next `n` steps from half step `k` (and, with `QUADRATIC`, their
+    /// middles), as the scalar loop's active group does step by step, in the lanes where the
+    /// group is in the active set of a `live` lane (zero elsewhere); add its load curvature
+    /// over each step to `delta`. All lanes at once ([`LaneSampler`]), so that the lanes'
+    /// clocks and table lookups run side by side.
+    #[inline(always)]
     fn sample_block<const QUADRATIC: bool>(
         &mut self,
-        models: &[&LinearSystem; W],
         live: &Mask<W>,
+        k: u64,
         n: usize,
         half: f64,
         delta: &mut [ModeLanes<M, W>],
     ) {
-        let Slot {
-            group,
-            clock,
-            present,
-            phi,
-            force,
-            on,
-            ..
-        } = self;
-        let (start_phi, phi) = phi.split_at_mut(1);
-        let (start_force, force) = force.split_at_mut(1);
-        let (phi, force, on) = (&mut phi[..n], &mut force[..n], &mut on[1..=n]);
+        let mut used = [false; W];
         for l in 0..W {
-            if !(present[l] && live[l]) {
-                for ((p, f), o) in phi.iter_mut().zip(force.iter_mut()).zip(on.iter_mut()) {
-                    for p in p.iter_mut() {
-                        p.0[l] = 0.0;
-                    }
-                    f.0[l] = 0.0;
-                    o[l] = false;
-                }
-                continue;
-            }
-            let (g, clock, modes) = (group[l], &mut clock[l], &models[l].modes[..]);
-            let mut p0: [f64; M] = std::array::from_fn(|i| start_phi[0][i].0[l]);
-            let mut f0 = start_force[0].0[l];
-            for (((p, f), o), d) in phi
-                .iter_mut()
-                .zip(force.iter_mut())
-                .zip(on.iter_mut())
-                .zip(delta.iter_mut())
+            used[l] = self.present[l] && live[l];
+        }
+        let zero = Lanes::splat(0.0);
+        let mut p0: ModeLanes<M, W> = self.phi[0].map(|p| zero.select(&used, p));
+        let mut f0 = zero.select(&used, self.force[0]);
+        let sampler = &mut self.sampler;
+        for (j, d) in delta[..n].iter_mut().enumerate() {
+            let mid = k + 2 * j as u64 + 1;
+            sampler.advance(mid, half, &used);
+            let middle = QUADRATIC.then(|| sampler.sample(mid as f64 * half, &used));
+            sampler.advance(mid + 1, half, &used);
+            let LaneSample { phi, force, on } = sampler.sample((mid + 1) as f64 * half, &used);
+            if let Some(LaneSample {
+                phi: pm, force: fm, ..
+            }) = middle
             {
-                let mut pm = [0.0; M];
-                let mut fm = 0.0;
-                clock.advance(g, half);
-                if QUADRATIC {
-                    fm = sample_at(g, clock, half, modes, &mut pm).1;
+                let a_half = Lanes::splat(0.5);
+                for i in 0..M {
+                    d[i] += pm[i] * fm - a_half * (p0[i] * f0 + phi[i] * force);
                 }
-                clock.advance(g, half);
-                let mut p1 = [0.0; M];
-                let (is_on, f1) = sample_at(g, clock, half, modes, &mut p1);
-                for (p, v) in p.iter_mut().zip(p1) {
-                    p.0[l] = v;
-                }
-                f.0[l] = f1;
-                o[l] = is_on;
-                if QUADRATIC {
-                    for i in 0..M {
-                        d[i].0[l] += pm[i] * fm - 0.5 * (p0[i] * f0 + p1[i] * f1);
-                    }
-                }
-                (p0, f0) = (p1, f1);
             }
+            self.phi[j + 1] = phi;
+            self.force[j + 1] = force;
+            self.on[j + 1] = on;
+            (p0, f0) = (phi, force);
         }
     }
 
@@ -369,7 +352,7 @@ fn step_loop<const M: usize, const W: usize, const QUADRATIC: bool>(
         .map(|r| activation_order(&r.model.groups))
         .collect();
     let mut slots: Vec<Slot<'_, M, W>> = (0..orders[0].len())
-        .map(|at| Slot::new(&lanes, &orders, at, h))
+        .map(|at| Slot::new(&lanes, &models, &orders, at, h))
         .collect();
     let mut book: Vec<Lane<'_>> = lanes
         .iter()
@@ -440,7 +423,7 @@ fn step_loop<const M: usize, const W: usize, const QUADRATIC: bool>(
             delta[..n].fill(zeros);
         }
         for slot in active.iter_mut() {
-            slot.sample_block::<QUADRATIC>(&models, &live, n, half, &mut delta);
+            slot.sample_block::<QUADRATIC>(&live, k, n, half, &mut delta);
         }
         if QUADRATIC {
             for (d, bv) in delta[..n].iter_mut().zip(&mut bend_v[..n]) {

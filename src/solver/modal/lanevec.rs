@@ -46,6 +46,12 @@ impl<const W: usize> Lanes<W> {
         r
     }
 
+    /// |x| per lane.
+    #[inline(always)]
+    pub(super) fn abs(self) -> Self {
+        Lanes(self.0.map(f64::abs))
+    }
+
     /// Whether each lane is finite.
     #[inline(always)]
     pub(super) fn is_finite(self) -> Mask<W> {
@@ -87,5 +93,9 @@ pub(super) fn dot<const M: usize, const W: usize>(
     a: &[Lanes<W>; M],
     b: &[Lanes<W>; M],
 ) -> Lanes<W> {
-    Lanes::from_fn(|l| (0..M).map(|i| a[i].0[l] * b[i].0[l]).sum())
+    let mut r = [0.0; W];
+    for (l, r) in r.iter_mut().enumerate() {
+        *r = (0..M).map(|i| a[i].0[l] * b[i].0[l]).sum();
+    }
+    Lanes(r)
 }

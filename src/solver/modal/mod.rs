@@ -18,6 +18,7 @@ mod crowd;
 mod exact;
 mod groups;
 mod lanes;
+mod lanesample;
 mod lanevec;
 mod record;
 mod rk4;
