@@ -726,6 +726,8 @@ impl Pipeline<'_> {
         let response = response.map_err(|e| build::solver_error(scenario, &job.members, e))?;
         let rows = linear_rows(&job.pedestrians, &response.pedestrians);
         let points = self.respond(&response, &Surface::Modal(job.structure))?;
+        let counters = response.counters;
+        modal::recycle(response);
         begun.lap.lap(&mut begun.stages.metrics_s);
         Ok(Solved {
             members: job.members,
@@ -735,7 +737,7 @@ impl Pipeline<'_> {
             uk: job.uk,
             pedestrians: rows,
             events: Vec::new(),
-            counters: response.counters,
+            counters,
         })
     }
 

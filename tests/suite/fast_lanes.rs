@@ -325,3 +325,46 @@ fn lanes_report_the_scalar_blow_up_step_wherever_it_falls_in_a_block() {
         assert!(laned >= 8, "smd {smd}: only {laned} runs went in lanes");
     }
 }
+
+/// A lane batch reuses the acceleration buffers the runs before it handed back
+/// (`modal::recycle`), instead of faulting fresh pages in every batch, and its responses keep
+/// their bits.
+#[test]
+fn lane_batches_reuse_the_buffers_handed_back() {
+    use crate::linear_support::{aberfeldy, group};
+    let structure = aberfeldy();
+    let settings = SolverSettings {
+        dt_s: 0.005,
+        integrator: modal::Integrator::ExactQuadratic,
+        ..SolverSettings::default()
+    };
+    let inputs: Vec<Inputs> = (0..8)
+        .map(|k| {
+            let walker = group(70.0 + k as f64, 1, 1.5 + 0.02 * k as f64, 1.4, 0.3, true);
+            (structure.clone(), vec![walker], settings.clone())
+        })
+        .collect();
+    let jobs: Vec<modal::Job<'_>> = inputs.iter().map(|(s, p, o)| (s, &p[..], o)).collect();
+    let first = modal::solve_batch(&jobs, 8);
+    let want: Vec<String> = first.iter().map(bits).collect();
+    let mut handed: Vec<*const f64> = first
+        .iter()
+        .map(|r| r.as_ref().unwrap().points[0].acceleration_mps2.as_ptr())
+        .collect();
+    for r in first {
+        modal::recycle(r.unwrap());
+    }
+    let second = modal::solve_batch(&jobs, 8);
+    let got: Vec<String> = second.iter().map(bits).collect();
+    assert!(got == want, "a reused buffer changed a response");
+    let mut reused: Vec<*const f64> = second
+        .iter()
+        .map(|r| r.as_ref().unwrap().points[0].acceleration_mps2.as_ptr())
+        .collect();
+    handed.sort();
+    reused.sort();
+    assert_eq!(
+        reused, handed,
+        "the second batch did not take the buffers handed back"
+    );
+}

@@ -18,6 +18,7 @@ use super::groups::{PhaseClock, activation_order, sample_at};
 use super::lanesample::{LaneSample, LaneSampler};
 use super::lanevec::{Lanes, Mask, dot};
 use super::record::Outputs;
+use super::spare;
 use super::{Group, Integrator, LinearSystem};
 use crate::solver::error::SolverError;
 
@@ -361,7 +362,9 @@ fn step_loop<const M: usize, const W: usize, const QUADRATIC: bool>(
             steps: r.steps,
             next: 0,
             retire_after_s: f64::INFINITY,
-            accelerations: vec![Vec::with_capacity(r.steps + 1); r.model.point_names.len()],
+            accelerations: (0..r.model.point_names.len())
+                .map(|_| spare::buffer(r.steps + 1))
+                .collect(),
             body_max: r.model.groups.iter().map(|g| g.body.map(|_| 0.0)).collect(),
             done: false,
             error: None,

@@ -23,6 +23,7 @@ mod lanevec;
 mod record;
 mod rk4;
 pub mod rule;
+mod spare;
 mod vector;
 
 use super::error::SolverError;
@@ -30,6 +31,8 @@ use super::response::{Counters, PointResponse, Response, SeriesSink, keeping_ser
 use crate::pedestrian::linear::{Body, HarmonicSum, LinearPedestrian, Pacing};
 use crate::structure::{ShapeTable, Structure};
 use std::ops::Range;
+
+pub use spare::recycle;
 
 /// Time-stepping scheme.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
