@@ -16,8 +16,10 @@ use super::coupling::{self, BodyHold, Held};
 use super::crest::Crest;
 use super::exact::{BodyPropagator, Propagator, mode_curvature, solve_near_identity};
 use super::groups::{PhaseClock, activation_order, sample_at};
+use super::lanesample::{LaneSample, LaneSampler};
 use super::lanevec::{Lanes, Mask, dot};
 use super::record::Outputs;
+use super::spare;
 use super::{Group, Integrator, LinearSystem};
 use crate::solver::error::SolverError;
 
@@ -107,7 +109,7 @@ struct Slot<'a, const M: usize, const W: usize> {
     group: [&'a Group; W],
     /// Position of the group in its run's input.
     index: [usize; W],
-    clock: [PhaseClock; W],
+    sampler: LaneSampler<'a, M, W>,
     /// Whether the group is in its lane's active set.
     present: Mask<W>,
     /// φ per mode, the load and whether the group is on, at the block's samples (0 its start,
@@ -124,7 +126,13 @@ struct Slot<'a, const M: usize, const W: usize> {
 }
 
 impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
-    fn new(lanes: &[&'a LaneRun<'_>; W], orders: &[Vec<usize>], at: usize, h: f64) -> Self {
+    fn new(
+        lanes: &[&'a LaneRun<'_>; W],
+        models: &[&'a LinearSystem; W],
+        orders: &[Vec<usize>],
+        at: usize,
+        h: f64,
+    ) -> Self {
         let index: [usize; W] = std::array::from_fn(|l| orders[l][at]);
         let group: [&Group; W] = std::array::from_fn(|l| &lanes[l].model.groups[index[l]]);
         let half = 0.5 * h;
@@ -163,7 +171,7 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
         Slot {
             group,
             index,
-            clock: std::array::from_fn(|l| PhaseClock::at(group[l], 0, half)),
+            sampler: LaneSampler::new(group, models, half),
             present: [false; W],
             phi: vec![[zero; M]; BLOCK + 1],
             force: vec![zero; BLOCK + 1],
@@ -200,7 +208,7 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
     fn enter(&mut self, l: usize, k: u64, half: f64, model: &LinearSystem) {
         let g = self.group[l];
         self.present[l] = true;
-        self.clock[l] = PhaseClock::at(g, k, half);
+        self.sampler.enter(l, k, half);
         if let Some(b) = &mut self.body {
             for x in [&mut b.u, &mut b.w, &mut b.su, &mut b.sw, &mut b.forcing] {
                 x.0[l] = 0.0;
@@ -208,7 +216,8 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
             b.max[l] = Crest::default();
         }
         let mut phi = [0.0; M];
-        let (on, force) = sample_at(g, &self.clock[l], half, &model.modes, &mut phi);
+        let clock = PhaseClock::at(g, k, half);
+        let (on, force) = sample_at(g, &clock, half, &model.modes, &mut phi);
         self.store(0, l, &phi, force, on);
     }
 
@@ -228,88 +237,52 @@ impl<'a, const M: usize, const W: usize> Slot<'a, M, W> {
         self.on[at][l] = on;
     }
 
-    /// Sample the ends of the next `n` steps (and, with `QUADRATIC`, their middles), as the
-    /// scalar loop's active group does step by step, in the lanes where the group is in the
-    /// active set of a `live` lane (zero elsewhere); add its load curvature over each step to
-    /// `delta`. A lane at a time, so that its clock and its shape samples stay in registers
-    /// and its table reads run in one direction.
+    /// Sample the ends of the next `n` steps from half step `k` (and, with `QUADRATIC`, their
+    /// middles), as the scalar loop's active group does step by step, in the lanes where the
+    /// group is in the active set of a `live` lane (zero elsewhere); add its load curvature
+    /// over each step to `delta`. All lanes at once ([`LaneSampler`]), so that the lanes'
+    /// clocks and table lookups run side by side.
+    #[inline(always)]
     fn sample_block<const QUADRATIC: bool>(
         &mut self,
-        models: &[&LinearSystem; W],
         live: &Mask<W>,
+        k: u64,
         n: usize,
         half: f64,
         delta: &mut [ModeLanes<M, W>],
     ) {
-        let Slot {
-            group,
-            clock,
-            present,
-            phi,
-            force,
-            on,
-            mid_phi,
-            mid_force,
-            ..
-        } = self;
-        let hold = !mid_force.is_empty();
-        let (start_phi, phi) = phi.split_at_mut(1);
-        let (start_force, force) = force.split_at_mut(1);
-        let (phi, force, on) = (&mut phi[..n], &mut force[..n], &mut on[1..=n]);
+        let hold = !self.mid_force.is_empty();
+        let mut used = [false; W];
         for l in 0..W {
-            if !(present[l] && live[l]) {
-                for ((p, f), o) in phi.iter_mut().zip(force.iter_mut()).zip(on.iter_mut()) {
-                    for p in p.iter_mut() {
-                        p.0[l] = 0.0;
-                    }
-                    f.0[l] = 0.0;
-                    o[l] = false;
-                }
-                for (p, f) in mid_phi.iter_mut().zip(mid_force.iter_mut()).take(n) {
-                    for p in p.iter_mut() {
-                        p.0[l] = 0.0;
-                    }
-                    f.0[l] = 0.0;
-                }
-                continue;
-            }
-            let (g, clock, modes) = (group[l], &mut clock[l], &models[l].modes[..]);
-            let mut p0: [f64; M] = std::array::from_fn(|i| start_phi[0][i].0[l]);
-            let mut f0 = start_force[0].0[l];
-            for (j, (((p, f), o), d)) in phi
-                .iter_mut()
-                .zip(force.iter_mut())
-                .zip(on.iter_mut())
-                .zip(delta.iter_mut())
-                .enumerate()
+            used[l] = self.present[l] && live[l];
+        }
+        let zero = Lanes::splat(0.0);
+        let mut p0: ModeLanes<M, W> = self.phi[0].map(|p| zero.select(&used, p));
+        let mut f0 = zero.select(&used, self.force[0]);
+        let sampler = &mut self.sampler;
+        for (j, d) in delta[..n].iter_mut().enumerate() {
+            let mid = k + 2 * j as u64 + 1;
+            sampler.advance(mid, half, &used);
+            let middle = QUADRATIC.then(|| sampler.sample(mid as f64 * half, &used));
+            sampler.advance(mid + 1, half, &used);
+            let LaneSample { phi, force, on } = sampler.sample((mid + 1) as f64 * half, &used);
+            if let Some(LaneSample {
+                phi: pm, force: fm, ..
+            }) = middle
             {
-                let mut pm = [0.0; M];
-                let mut fm = 0.0;
-                clock.advance(g, half);
-                if QUADRATIC {
-                    fm = sample_at(g, clock, half, modes, &mut pm).1;
-                    if hold {
-                        for (p, v) in mid_phi[j].iter_mut().zip(pm) {
-                            p.0[l] = v;
-                        }
-                        mid_force[j].0[l] = fm;
-                    }
+                if hold {
+                    self.mid_phi[j] = pm;
+                    self.mid_force[j] = fm;
                 }
-                clock.advance(g, half);
-                let mut p1 = [0.0; M];
-                let (is_on, f1) = sample_at(g, clock, half, modes, &mut p1);
-                for (p, v) in p.iter_mut().zip(p1) {
-                    p.0[l] = v;
+                let a_half = Lanes::splat(0.5);
+                for i in 0..M {
+                    d[i] += pm[i] * fm - a_half * (p0[i] * f0 + phi[i] * force);
                 }
-                f.0[l] = f1;
-                o[l] = is_on;
-                if QUADRATIC {
-                    for i in 0..M {
-                        d[i].0[l] += pm[i] * fm - 0.5 * (p0[i] * f0 + p1[i] * f1);
-                    }
-                }
-                (p0, f0) = (p1, f1);
             }
+            self.phi[j + 1] = phi;
+            self.force[j + 1] = force;
+            self.on[j + 1] = on;
+            (p0, f0) = (phi, force);
         }
     }
 
@@ -443,7 +416,7 @@ fn step_loop<const M: usize, const W: usize, const QUADRATIC: bool>(
         .map(|r| activation_order(&r.model.groups))
         .collect();
     let mut slots: Vec<Slot<'_, M, W>> = (0..orders[0].len())
-        .map(|at| Slot::new(&lanes, &orders, at, h))
+        .map(|at| Slot::new(&lanes, &models, &orders, at, h))
         .collect();
     if let Some((held, _)) = &md.held {
         for slot in &mut slots {
@@ -457,7 +430,9 @@ fn step_loop<const M: usize, const W: usize, const QUADRATIC: bool>(
             steps: r.steps,
             next: 0,
             retire_after_s: f64::INFINITY,
-            accelerations: vec![Vec::with_capacity(r.steps + 1); r.model.point_names.len()],
+            accelerations: (0..r.model.point_names.len())
+                .map(|_| spare::buffer(r.steps + 1))
+                .collect(),
             body_max: r.model.groups.iter().map(|g| g.body.map(|_| 0.0)).collect(),
             done: false,
             error: None,
@@ -519,7 +494,7 @@ fn step_loop<const M: usize, const W: usize, const QUADRATIC: bool>(
             delta[..n].fill(zeros);
         }
         for slot in active.iter_mut() {
-            slot.sample_block::<QUADRATIC>(&models, &live, n, half, &mut delta);
+            slot.sample_block::<QUADRATIC>(&live, k, n, half, &mut delta);
         }
         if QUADRATIC {
             for (d, bv) in delta[..n].iter_mut().zip(&mut bend_v[..n]) {
