@@ -825,6 +825,16 @@ pub fn first_run_choice(
     }))
 }
 
+/// `x` to two significant figures, in fixed notation: the default steps' expected errors span
+/// 1e-6 to 1e-1 %, and a fixed two decimals would print most of them as 0.00.
+fn two_figures(x: f64) -> String {
+    if x <= 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let decimals = (1.0 - x.log10().floor()).clamp(0.0, 12.0) as usize;
+    format!("{x:.decimals$}")
+}
+
 /// The scheme and step of scenario `index`'s first run as `validate` prints them, and the
 /// warning `validate` and `run` give when its `solver.dt` is beyond the rule (the default
 /// rule sets each run's own step from its own values).
@@ -834,11 +844,11 @@ pub fn first_run_solver(study: &Study, index: usize) -> Result<(String, Option<S
         Ok(c) => {
             let text = match c.expected_error {
                 Some(e) => format!(
-                    "{}, dt {} s ({}; expected error {:.2} % of RK4 at dt/10)",
+                    "{}, dt {} s ({}; expected error {} % of RK4 at dt/10)",
                     c.scheme.name(),
                     c.dt_s,
                     c.dt_from(),
-                    100.0 * e
+                    two_figures(100.0 * e)
                 ),
                 None => format!("{}, dt {} s", c.scheme.name(), c.dt_s),
             };

@@ -102,7 +102,8 @@ pub enum Scheme {
     Exact,
     /// Adams–Bashforth 4 between gait events (bipedal runs).
     Ab4,
-    /// Exact oscillator propagators with the load held quadratic over the step (MF/SMD runs).
+    /// Exact oscillator propagators with the load and the SMD coupling held quadratic over the
+    /// step (MF/SMD runs).
     ExactQuadratic,
 }
 

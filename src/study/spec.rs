@@ -70,8 +70,8 @@ pub struct SolverSpec {
     /// frequencies (docs/models.md "Default step").
     #[serde(default)]
     pub dt: Option<Param<f64>>,
-    /// `rk4` (every model); `exact` (exact oscillator propagators, load held linear) or
-    /// `exact_quadratic` (load held quadratic; the default for MF/SMD runs); `ab4`
+    /// `rk4` (every model); `exact` (exact oscillator propagators, load and SMD coupling held
+    /// linear) or `exact_quadratic` (both held quadratic; the default for MF/SMD runs); `ab4`
     /// (Adams–Bashforth 4 between gait events, RK4 across them; the default for bipedal runs).
     #[serde(default)]
     pub integrator: Option<Param<Scheme>>,

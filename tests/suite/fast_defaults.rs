@@ -31,10 +31,13 @@ fn validate(text: &str) -> (i32, String) {
 fn validate_prints_the_default_scheme_and_step() {
     let (code, out) = validate(&BASE.replace("solver: { dt: 0.001 }\n", ""));
     assert_eq!(code, 0, "{out}");
-    // 2 Hz mode, one harmonic at 2 Hz, MF: the interpolated peak's 3 (ω h)⁴/128 is 0.0006 %
-    // at 10 ms, the largest default step (the samples alone would have allowed 5 ms).
+    // 2 Hz mode, one harmonic at 2 Hz, MF: the interpolated peak's 3 (ω h)⁴/128 (5.84e-6) and
+    // the load's quadratic hold (ω h)⁴/960 (2.6e-7) make 0.00061 % at 10 ms, the largest
+    // default step (the samples alone would have allowed 5 ms); printed to two figures.
     assert!(
-        out.contains("solver (run 0): exact_quadratic, dt 0.01 s (default rule;"),
+        out.contains(
+            "solver (run 0): exact_quadratic, dt 0.01 s (default rule; expected error 0.00061 % of RK4 at dt/10)"
+        ),
         "{out}"
     );
 }
@@ -197,7 +200,7 @@ fn shipped_default_steps(name: &str) -> Vec<f64> {
 /// now that the SMD coupling is held quadratic as the load is; the crowd's runs, MF and SMD,
 /// are held at 5 ms by the peak read between samples at its 7.6 Hz mode (docs/models.md
 /// "Default step"). With the coupling held linear, the Aberfeldy SMD runs got 2.5–5 ms,
-/// Złotnicka's 5 ms and the crowd's SMD runs 1.25 ms.
+/// Złotnicka's 4–5 ms and the crowd's SMD runs 1.25 ms.
 #[test]
 fn shipped_studies_get_the_default_steps_of_the_rule() {
     // MF (1.59 Hz), then the Gomez, Shahabpoor, Jiménez-Alonso, Silva and Toso bodies.

@@ -247,8 +247,9 @@ fn held_step<V: ModeVector>(
     crowd.finish_held(nodes);
 }
 
-/// The exact-propagator scheme (module docs): with `QUADRATIC`, the walking load is held
-/// quadratic through its samples at the step's start, middle and end
+/// The exact-propagator scheme (module docs): with `QUADRATIC`, the walking load (and, with SMD
+/// bodies on, the coupling) is held quadratic through its values at the step's start, middle
+/// and end
 /// ([`Integrator::ExactQuadratic`](super::Integrator::ExactQuadratic)); without, linear through
 /// one sample per step.
 pub(super) fn step_loop<V: ModeVector, const QUADRATIC: bool>(

@@ -633,6 +633,10 @@ fn advance_block<const M: usize, const W: usize, const QUADRATIC: bool>(
             let (phi, force) = (&slot.phi[j + 1], slot.force[j + 1]);
             match &mut slot.body {
                 Some(b) => {
+                    // After a held step (`by_hold`), b.u and b.w are already the step's end in
+                    // every lane, so su and sw below are not the linear step's. They reach q
+                    // only through φ, zero in the lanes this step serves (no body on), and the
+                    // body update after the modes is skipped.
                     let q0 = b.forcing;
                     b.su = b.e[0][0] * b.u + b.e[0][1] * b.w + b.g0[0] * q0;
                     b.sw = b.e[1][0] * b.u + b.e[1][1] * b.w + b.g0[1] * q0;
