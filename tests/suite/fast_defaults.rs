@@ -198,8 +198,9 @@ fn shipped_default_steps(name: &str) -> Vec<f64> {
 /// With the peak read between samples, the step follows the schemes' own errors, each at its
 /// own frequency: MF runs reach the 10 ms cap, and so do the Aberfeldy and Złotnicka SMD runs
 /// now that the SMD coupling is held quadratic as the load is; the crowd's runs, MF and SMD,
-/// are held at 5 ms by the peak read between samples at its 7.6 Hz mode (docs/models.md
-/// "Default step"). With the coupling held linear, the Aberfeldy SMD runs got 2.5–5 ms,
+/// are held at 8 ms by the peak read between samples at its 7.6 Hz mode (docs/models.md
+/// "Default step": 3 (ω h)⁴/128 is 5.0e-4 at 8 ms, 1.2e-3 at 10 ms; 5 ms before the ladder had
+/// its 8 rung). With the coupling held linear, the Aberfeldy SMD runs got 2.5–5 ms,
 /// Złotnicka's 4–5 ms and the crowd's SMD runs 1.25 ms.
 #[test]
 fn shipped_studies_get_the_default_steps_of_the_rule() {
@@ -210,9 +211,9 @@ fn shipped_studies_get_the_default_steps_of_the_rule() {
     // at that mode, whose resonance they damp, are below it).
     assert_eq!(
         shipped_default_steps("crowd-stream-montecarlo"),
-        [0.005, 0.005]
+        [0.008, 0.008]
     );
-    assert_eq!(shipped_default_steps("two-way-stream"), [0.005, 0.005]);
+    assert_eq!(shipped_default_steps("two-way-stream"), [0.008, 0.008]);
 }
 
 /// The bipedal default, AB4 at 1 ms, against RK4 at 0.1 ms on the shipped coupled walks

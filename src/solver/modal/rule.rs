@@ -31,8 +31,10 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-3;
 
 /// The steps the default takes, s: the rule's step rounded down to one of these (times a
 /// power of ten), so runs of a scenario with nearby parameters share their step and their
-/// samples fall on round times.
-const LADDER: [f64; 6] = [1.0, 1.25, 2.0, 2.5, 4.0, 5.0];
+/// samples fall on round times (each divides a second). 8 closes the gap from 5 to 10 ms,
+/// where a 7.6 Hz mode's peak read between samples (1.2e-3 at 10 ms) took 5 ms, 1.6× the
+/// steps of 8 ms (5.0e-4).
+const LADDER: [f64; 7] = [1.0, 1.25, 2.0, 2.5, 4.0, 5.0, 8.0];
 
 /// Largest default step, s: beyond it a crossing's entry and exit are resolved too coarsely
 /// for the window and the running RMS.
