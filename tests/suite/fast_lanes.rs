@@ -276,6 +276,15 @@ fn a_bad_lane_width_is_refused_with_its_name() {
     assert!(stderr.contains("STRIDE_LANES=3"), "{stderr}");
 }
 
+/// `exact_quadratic` at 5 ms, the step of the lanes' edge cases below.
+fn quadratic_at_5ms() -> SolverSettings {
+    SolverSettings {
+        dt_s: 0.005,
+        integrator: modal::Integrator::ExactQuadratic,
+        ..SolverSettings::default()
+    }
+}
+
 /// Runs whose walking load is so large (walkers of about 10³⁰⁵ kg, which the solver accepts)
 /// that the response overflows mid-crossing, each at its own step, among runs that do not
 /// (MF and SMD, the default scheme at 5 ms): lanes advance a block of steps at a time, and
@@ -285,12 +294,7 @@ fn a_bad_lane_width_is_refused_with_its_name() {
 fn lanes_report_the_scalar_blow_up_step_wherever_it_falls_in_a_block() {
     use crate::linear_support::{aberfeldy, group};
     use stride::pedestrian::linear::{Body, SmdLaw};
-    let structure = aberfeldy();
-    let settings = SolverSettings {
-        dt_s: 0.005,
-        integrator: modal::Integrator::ExactQuadratic,
-        ..SolverSettings::default()
-    };
+    let (structure, settings) = (aberfeldy(), quadratic_at_5ms());
     let masses = [
         75.0, 1.0e305, 1.2e305, 75.0, 1.5e305, 1.3e305, 2.0e305, 80.0, 1.1e305,
     ];
@@ -332,12 +336,7 @@ fn lanes_report_the_scalar_blow_up_step_wherever_it_falls_in_a_block() {
 #[test]
 fn lane_batches_reuse_the_buffers_handed_back() {
     use crate::linear_support::{aberfeldy, group};
-    let structure = aberfeldy();
-    let settings = SolverSettings {
-        dt_s: 0.005,
-        integrator: modal::Integrator::ExactQuadratic,
-        ..SolverSettings::default()
-    };
+    let (structure, settings) = (aberfeldy(), quadratic_at_5ms());
     let inputs: Vec<Inputs> = (0..8)
         .map(|k| {
             let walker = group(70.0 + k as f64, 1, 1.5 + 0.02 * k as f64, 1.4, 0.3, true);

@@ -15,7 +15,6 @@
 
 use super::lanevec::Lanes;
 use super::{BodyCoefficients, ModeCoefficients};
-use nalgebra::Matrix5;
 use std::ops::{Add, Mul, Sub};
 
 /// The arithmetic the collocation needs, for one value (`f64`) or one per lane.
@@ -66,15 +65,7 @@ impl HeldStep<f64> {
     /// give the responses to c0, c1, c2; the Lagrange basis through 0, ½, 1 turns them into
     /// the responses to q0, qm, q1.
     fn new(omega_sq: f64, damping_per_s: f64, h: f64, tau: f64) -> Self {
-        #[rustfmt::skip]
-        let augmented = Matrix5::new(
-            0.0, 1.0, 0.0, 0.0, 0.0,
-            -omega_sq, -damping_per_s, 1.0, 0.0, 0.0,
-            0.0, 0.0, 0.0, 1.0 / h, 0.0,
-            0.0, 0.0, 0.0, 0.0, 2.0 / h,
-            0.0, 0.0, 0.0, 0.0, 0.0,
-        ) * tau;
-        let x = augmented.exp();
+        let x = super::exact::quadratic_exponential(omega_sq, damping_per_s, h, tau);
         let g = |r: usize| {
             let (c0, c1, c2) = (x[(r, 2)], x[(r, 3)], x[(r, 4)]);
             [c0 - 3.0 * c1 + 2.0 * c2, 4.0 * c1 - 4.0 * c2, 2.0 * c2 - c1]

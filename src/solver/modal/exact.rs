@@ -41,9 +41,21 @@ pub(super) struct Propagator {
 /// q0, qm, q1 at the step's start, middle and end, the exact step is the linear one
 /// ([`Propagator`]) plus this gain times δ = qm − (q0 + q1)/2.
 pub(super) fn curvature_gain(omega_sq: f64, damping_per_s: f64, dt_s: f64) -> [f64; 2] {
-    let h = dt_s;
-    // Augmented with q(t) = c0 + c1 s + c2 s², s = t/h: columns 2..4 of the exponential give
-    // the responses G0, G1, G2 to c0, c1, c2; δ's Lagrange basis 4 s (1 − s) gives 4 (G1 − G2).
+    // δ's Lagrange basis 4 s (1 − s) gives 4 (G1 − G2).
+    let x = quadratic_exponential(omega_sq, damping_per_s, dt_s, dt_s);
+    [4.0 * (x[(0, 3)] - x[(0, 4)]), 4.0 * (x[(1, 3)] - x[(1, 4)])]
+}
+
+/// The exponential at time `tau_s` into a step of `h_s` of the oscillator (ω², damping d, 1/s)
+/// augmented with a forcing q(t) = c0 + c1 s + c2 s², s = t/h: its columns 2, 3 and 4 give
+/// the responses (y, ẏ) G0, G1, G2 to c0, c1 and c2.
+pub(super) fn quadratic_exponential(
+    omega_sq: f64,
+    damping_per_s: f64,
+    h_s: f64,
+    tau_s: f64,
+) -> Matrix5<f64> {
+    let h = h_s;
     #[rustfmt::skip]
     let augmented = Matrix5::new(
         0.0, 1.0, 0.0, 0.0, 0.0,
@@ -51,9 +63,8 @@ pub(super) fn curvature_gain(omega_sq: f64, damping_per_s: f64, dt_s: f64) -> [f
         0.0, 0.0, 0.0, 1.0 / h, 0.0,
         0.0, 0.0, 0.0, 0.0, 2.0 / h,
         0.0, 0.0, 0.0, 0.0, 0.0,
-    ) * h;
-    let x = augmented.exp();
-    [4.0 * (x[(0, 3)] - x[(0, 4)]), 4.0 * (x[(1, 3)] - x[(1, 4)])]
+    ) * tau_s;
+    augmented.exp()
 }
 
 /// A mode's curvature gain ([`curvature_gain`]) for the quadratic hold, zero for the linear.
