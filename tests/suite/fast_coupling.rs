@@ -209,26 +209,35 @@ fn the_rule_bounds_the_coupling_error_on_adversarial_inputs() {
     }
 }
 
-/// The coupling held quadratic earns the largest default step where the linear hold was worst:
-/// the two bodies bouncing on the spot at mid-span of Aberfeldy, on the flank of the coupled
-/// resonance, get 10 ms, and there every figure is within the tolerance, the body peak and the
-/// peak within 1e-5. With the coupling held linear the rule gave them 2.5 and 4 ms, and at
-/// 10 ms the Shahabpoor body's peak was off by −3.5e-3 (RMS −4.1e-3, body peak −6.4e-3).
+/// The coupling held quadratic earns large default steps where the linear hold was worst: the
+/// two bodies bouncing on the spot at mid-span of Aberfeldy, on the flank of the coupled
+/// resonance, get 20 ms (the Shahabpoor body, 3 Hz at 27.5 %) and the 25 ms cap (the Silva &
+/// Pimentel body), and there every figure is within the tolerance, the peak and the body peak
+/// within the rule's expected error. With the coupling held linear the rule gave them 2.5 and
+/// 4 ms, and at 10 ms the Shahabpoor body's peak was off by −3.5e-3 (RMS −4.1e-3, body peak
+/// −6.4e-3).
 #[test]
-fn bouncing_bodies_get_and_hold_the_largest_step() {
+fn bouncing_bodies_get_and_hold_large_steps() {
     let structure = crate::linear_support::aberfeldy();
-    for (fs_hz, body) in [(1.543, (80.0, 0.275, 3.0)), (1.55, (60.55, 0.535, 2.67))] {
+    for (fs_hz, body, step) in [
+        (1.543, (80.0, 0.275, 3.0), 0.02),
+        (1.55, (60.55, 0.535, 2.67), 0.025),
+    ] {
         let mut p = smd(1, 31.5, fs_hz, &[0.26], body);
         p.speed_mps = 0.0;
         let bounds = StepBounds::of(&structure, std::slice::from_ref(&p));
         let rule = bounds.default_step(Integrator::ExactQuadratic, DEFAULT_TOLERANCE);
-        let e = errors(&structure, &[p], Some(150.0), 0.01);
+        let expected = bounds.expected_error(Integrator::ExactQuadratic, rule);
+        let e = errors(&structure, &[p], Some(150.0), rule);
         eprintln!(
-            "{fs_hz} Hz: rule {rule} s; at 10 ms peak {:+.2e}, rms {:+.2e}, 1-s rms {:+.2e}, body {:+.2e}",
+            "{fs_hz} Hz: rule {rule} s, expected {expected:.2e}: peak {:+.2e}, rms {:+.2e}, 1-s rms {:+.2e}, body {:+.2e}",
             e[0], e[1], e[2], e[3]
         );
-        assert_eq!(rule, 0.01, "{fs_hz} Hz");
+        assert_eq!(rule, step, "{fs_hz} Hz");
         assert!(e.iter().all(|x| x.abs() <= DEFAULT_TOLERANCE), "{e:?}");
-        assert!(e[0].abs() <= 1e-5 && e[3].abs() <= 1e-5, "{e:?}");
+        assert!(
+            e[0].abs() <= expected && e[3].abs() <= expected,
+            "{e:?} against {expected:.2e}"
+        );
     }
 }

@@ -31,12 +31,12 @@ fn validate(text: &str) -> (i32, String) {
 fn validate_prints_the_default_scheme_and_step() {
     let (code, out) = validate(&BASE.replace("solver: { dt: 0.001 }\n", ""));
     assert_eq!(code, 0, "{out}");
-    // 2 Hz mode, one harmonic at 2 Hz, MF: the interpolated peak's 3 (ω h)⁴/128 (5.84e-6) and
-    // the load's quadratic hold (ω h)⁴/960 (2.6e-7) make 0.00061 % at 10 ms, the largest
+    // 2 Hz mode, one harmonic at 2 Hz, MF: the interpolated peak's 3 (ω h)⁴/128 (2.28e-4) and
+    // the load's quadratic hold (ω h)⁴/960 (1.0e-5) make 0.024 % at 25 ms, the largest
     // default step (the samples alone would have allowed 5 ms); printed to two figures.
     assert!(
         out.contains(
-            "solver (run 0): exact_quadratic, dt 0.01 s (default rule; expected error 0.00061 % of RK4 at dt/10)"
+            "solver (run 0): exact_quadratic, dt 0.025 s (default rule; expected error 0.024 % of RK4 at dt/10)"
         ),
         "{out}"
     );
@@ -52,7 +52,7 @@ fn a_user_step_beyond_the_rule_warns_with_its_error() {
     );
     // 3 (ω h)⁴/128 + (ω h)⁴/960 at 2 Hz, 50 ms (ω h = 0.63): 0.38 %.
     assert!(out.contains("off by up to 0.38 %"), "{out}");
-    assert!(out.contains("dt ≤ 0.01 s holds it"), "{out}");
+    assert!(out.contains("dt ≤ 0.025 s holds it"), "{out}");
 }
 
 /// The first `runs` runs of every MF/SMD scenario of `path`: the default choice against RK4
@@ -196,8 +196,9 @@ fn shipped_default_steps(name: &str) -> Vec<f64> {
 }
 
 /// With the peak read between samples, the step follows the schemes' own errors, each at its
-/// own frequency: MF runs reach the 10 ms cap, and so do the Aberfeldy and Złotnicka SMD runs
-/// now that the SMD coupling is held quadratic as the load is; the crowd's runs, MF and SMD,
+/// own frequency: MF runs reach the 25 ms cap, and so do the Aberfeldy and Złotnicka SMD runs
+/// now that the SMD coupling is held quadratic as the load is, but for the stiffest bodies
+/// (Shahabpoor 3 and 4, 3 Hz at 27.5 and 30 % damping: 20 ms); the crowd's runs, MF and SMD,
 /// are held at 8 ms by the peak read between samples at its 7.6 Hz mode (docs/models.md
 /// "Default step": 3 (ω h)⁴/128 is 5.0e-4 at 8 ms, 1.2e-3 at 10 ms; 5 ms before the ladder had
 /// its 8 rung). With the coupling held linear, the Aberfeldy SMD runs got 2.5–5 ms,
@@ -205,8 +206,10 @@ fn shipped_default_steps(name: &str) -> Vec<f64> {
 #[test]
 fn shipped_studies_get_the_default_steps_of_the_rule() {
     // MF (1.59 Hz), then the Gomez, Shahabpoor, Jiménez-Alonso, Silva and Toso bodies.
-    assert_eq!(shipped_default_steps("aberfeldy-table25"), [0.01; 13]);
-    assert_eq!(shipped_default_steps("zlotnicka-group"), [0.01, 0.01]);
+    let mut aberfeldy = [0.025; 13];
+    aberfeldy[7..9].fill(0.02);
+    assert_eq!(shipped_default_steps("aberfeldy-table25"), aberfeldy);
+    assert_eq!(shipped_default_steps("zlotnicka-group"), [0.025, 0.025]);
     // The interpolated peak at the 7.6 Hz mode (the load at 4 harmonics, the bodies' coupling
     // at that mode, whose resonance they damp, are below it).
     assert_eq!(

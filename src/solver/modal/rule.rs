@@ -36,9 +36,15 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-3;
 /// steps of 8 ms (5.0e-4).
 const LADDER: [f64; 7] = [1.0, 1.25, 2.0, 2.5, 4.0, 5.0, 8.0];
 
-/// Largest default step, s: beyond it a crossing's entry and exit are resolved too coarsely
-/// for the window and the running RMS.
-const MAX_DEFAULT_DT_S: f64 = 0.01;
+/// Largest default step, s. The window's edges, each known to one step, move the RMS and the
+/// running RMS about as h, which the rule's h⁴ terms do not model: at this step they reach
+/// 1.8e-4 and 2.9e-4 on the shipped studies (docs/models.md "Default step"), a third of the
+/// tolerance at most.
+const MAX_DEFAULT_DT_S: f64 = 0.025;
+
+/// The ladder's decade at which the search starts, s (its rungs times this, down from the
+/// largest within [`MAX_DEFAULT_DT_S`]).
+const FIRST_DECADE_S: f64 = 0.01;
 
 /// Frequencies at which [`CouplingError`] reads each mode's coupled response.
 const COUPLING_GRID: usize = 96;
@@ -282,10 +288,10 @@ impl StepBounds {
         peak + scheme
     }
 
-    /// The largest step of the ladder, up to 10 ms, whose [`expected_error`](Self::expected_error)
+    /// The largest step of the ladder, up to 25 ms, whose [`expected_error`](Self::expected_error)
     /// with `integrator` stays within `tolerance`.
     pub fn default_step(&self, integrator: Integrator, tolerance: f64) -> f64 {
-        let mut decade = MAX_DEFAULT_DT_S;
+        let mut decade = FIRST_DECADE_S;
         loop {
             for &rung in LADDER.iter().rev() {
                 let dt_s = rung * decade;
