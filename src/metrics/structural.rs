@@ -5,7 +5,7 @@
 //! The peak is read between samples ([`interpolated_peak`]), so it does not depend on where
 //! the samples fall and a larger step keeps it (docs/models.md "Default step").
 
-use crate::solver::modal::crest::parabola_crest;
+use crate::solver::modal::crest::crest_at;
 use crate::solver::response::Response;
 use std::ops::Range;
 
@@ -165,14 +165,15 @@ fn range_sums(samples: &[f64], w: usize) -> RangeSums {
 }
 
 /// Largest |a| of a history sampled at a constant step, read between the samples: through
-/// each sampled extremum of |a| and its two neighbours goes a parabola, whose vertex is the
-/// peak there. For a sinusoid at ω sampled every h it misses at most
-/// 1 − c − c (1 − c²)/2 with c = cos(ω h/2), ≈ 3 (ω h)⁴/128 (the largest sample alone misses
-/// up to 1 − c ≈ (ω h)²/8); docs/models.md "Default step" derives both. The end samples count
-/// as they are. The parabola assumes a smooth history: at the edge of a jump (0, J, J) it reads
-/// a crest J/8 above the samples; the solvers' accelerations have no such jumps inside a run
-/// unless a mode shape is non-zero where a pedestrian steps on, or a bipedal walker enters or
-/// falls on a structure.
+/// each sampled extremum of |a| and its two neighbours on each side goes a quartic, whose
+/// maximum is the peak there ([`crest_at`]; the parabola through three samples one sample from
+/// either end). For a sinusoid at ω sampled every h the quartic misses at most 5 (ω h)⁶/1024
+/// of the crest, the parabola 3 (ω h)⁴/128, the largest sample alone up to (ω h)²/8;
+/// docs/models.md "Default step" gives the three. The end samples count as they are. Both
+/// assume a smooth history: at the edge of a jump (0, 0, J, J, J) the quartic reads a crest
+/// 0.134 J above the samples (the parabola, at (0, J, J), J/8); the solvers' accelerations have
+/// no such jumps inside a run unless a mode shape is non-zero where a pedestrian steps on, or a
+/// bipedal walker enters or falls on a structure.
 pub fn interpolated_peak(samples: &[f64]) -> f64 {
     // Blocks of BLOCK middle samples: |a| goes into as many running maxima, and a cheap test
     // says whether a middle sample of the block lies between a step up and a step down (or
@@ -202,7 +203,7 @@ pub fn interpolated_peak(samples: &[f64]) -> f64 {
             .into_iter()
             .fold(1.0, |m, t| if t < m { t } else { m });
         if turn <= 0.0 {
-            vertex = block.windows(3).fold(vertex, crest_max);
+            vertex = (next..next + BLOCK).fold(vertex, |v, j| crest_max(v, samples, j));
         }
         next += BLOCK;
     }
@@ -211,15 +212,15 @@ pub fn interpolated_peak(samples: &[f64]) -> f64 {
     let peak = (samples.iter().take(1).chain(rest))
         .chain(&largest)
         .fold(0.0_f64, |m, a| m.max(a.abs()));
-    let rest = samples.get(next - 1..).unwrap_or(&[]);
-    peak.max(rest.windows(3).fold(vertex, crest_max))
+    let middles = next..samples.len().saturating_sub(1);
+    peak.max(middles.fold(vertex, |v, j| crest_max(v, samples, j)))
 }
 
-/// `peak`, or the vertex of the parabola through three samples `w` if their middle is a crest
-/// of |a| and the vertex is higher.
+/// `peak`, or the crest read between the samples at middle sample `j` ([`crest_at`]) if it is
+/// one and higher.
 #[inline(always)]
-fn crest_max(peak: f64, w: &[f64]) -> f64 {
-    parabola_crest(w[0], w[1], w[2]).map_or(peak, |c| peak.max(c))
+fn crest_max(peak: f64, samples: &[f64], j: usize) -> f64 {
+    crest_at(samples, j).map_or(peak, |c| peak.max(c))
 }
 
 /// [`point_metrics`] of every response point of a solve (either solver), in point order.
@@ -350,6 +351,7 @@ impl UkNaFactors {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::solver::modal::crest::quartic_crest;
 
     #[test]
     fn comfort_bounds_belong_to_the_better_class() {
@@ -444,53 +446,79 @@ mod tests {
             }],
         )
         .unwrap();
-        // The burst's jumps (0, 3, 3) are read as crests between samples (interpolated_peak).
-        assert_eq!(m.a_max_mps2, 3.375);
+        // The burst's jumps (0, 0, 3, 3, 3) are read as crests between samples
+        // (interpolated_peak): the quartic's maximum, 0.134 of the jump above it.
+        let jump = quartic_crest([0.0, 0.0, 3.0, 3.0, 3.0]).unwrap();
+        assert!((jump / 3.0 - 1.1336).abs() < 1e-4, "{jump}");
+        assert_eq!(m.a_max_mps2, jump);
         assert!((m.a_rms_1s_max_mps2 - 3.0).abs() < 1e-12);
         assert!((m.a_rms_mps2 - (9.0_f64 / 8.0).sqrt()).abs() < 1e-12);
         assert_eq!(m.comfort, ComfortClass::Cl4);
     }
 
+    #[test]
+    fn the_running_crest_reads_what_the_stored_samples_read() {
+        // Every length from none to a dozen samples, crests near both ends included: the
+        // running crest gives the stored history's peak to the bit.
+        let a: Vec<f64> = (0..12)
+            .map(|i| (1.3 * i as f64 + 0.4).sin() + 0.2 * (3.1 * i as f64).cos())
+            .collect();
+        for n in 0..=a.len() {
+            let mut crest = crate::solver::modal::crest::Crest::default();
+            for &x in &a[..n] {
+                crest.push(x);
+            }
+            let stored = interpolated_peak(&a[..n]);
+            assert_eq!(crest.peak().to_bits(), stored.to_bits(), "{n} samples");
+        }
+    }
+
     /// A sinusoid at ω sampled every h, its crest anywhere from on a sample to halfway
-    /// between two: the peak never overshoots, misses at most 1 − c − c (1 − c²)/2
+    /// between two: the peak never overshoots; read by the quartic through five samples it
+    /// misses at most 5 (ω h)⁶/1024 (the worst offset comes within 10 % of it), by the parabola
+    /// through three (a crest one sample from an end) at most 1 − c − c (1 − c²)/2
     /// (c = cos(ω h/2)), which is below 3 (ω h)⁴/128 and reached halfway, where the largest
     /// sample alone misses 1 − c ≈ (ω h)²/8.
     #[test]
-    fn interpolated_peak_of_a_sinusoid_misses_at_most_the_fourth_order_bound() {
+    fn interpolated_peak_of_a_sinusoid_misses_at_most_the_sixth_order_bound() {
         let dt = 1e-3;
+        let peak_of = |samples: &[f64]| {
+            let window = [Range {
+                start: 0,
+                end: samples.len(),
+            }];
+            point_metrics(samples, dt, &window).unwrap().a_max_mps2
+        };
         for wh in [0.05_f64, 0.1, 0.2, 0.4, 0.8] {
-            let c = (0.5 * wh).cos();
-            let bound = 1.0 - c - c * (1.0 - c * c) / 2.0;
-            assert!(bound <= 3.0 * wh.powi(4) / 128.0, "ω h {wh}");
+            let quartic = 5.0 * wh.powi(6) / 1024.0;
             let mut worst = 0.0_f64;
             for k in 0..=50 {
-                // Crest at sample 2 + k/100: five samples hold one crest of |a| only.
+                // Crest at sample 3 + k/100 of seven: two samples on each side of either
+                // sample next to it.
                 let offset = f64::from(k) / 100.0;
-                let samples: Vec<f64> = (0..5)
-                    .map(|n| 2.0 * (wh * (f64::from(n) - 2.0 - offset)).cos())
+                let samples: Vec<f64> = (0..7)
+                    .map(|n| 2.0 * (wh * (f64::from(n) - 3.0 - offset)).cos())
                     .collect();
-                let peak = point_metrics(&samples, dt, &[Range { start: 0, end: 5 }])
-                    .unwrap()
-                    .a_max_mps2;
-                let miss = 1.0 - peak / 2.0;
+                let miss = 1.0 - peak_of(&samples) / 2.0;
                 assert!(
-                    (-1e-15..=bound + 1e-15).contains(&miss),
-                    "ω h {wh}, crest offset {offset}: missed {miss:e}, bound {bound:e}"
+                    (-1e-15..=quartic + 1e-15).contains(&miss),
+                    "ω h {wh}, crest offset {offset}: missed {miss:e}, bound {quartic:e}"
                 );
                 worst = worst.max(miss);
             }
-            assert!(
-                (worst / bound - 1.0).abs() < 1e-6,
-                "ω h {wh}: worst {worst:e}"
-            );
-            // The same crest seen upside down, and the samples alone off by (ω h)²/8.
-            let halfway: Vec<f64> = (0..5)
-                .map(|n| -2.0 * (wh * (f64::from(n) - 2.5)).cos())
+            assert!(worst >= 0.9 * quartic, "ω h {wh}: worst {worst:e}");
+            // Three samples, the crest halfway and upside down: the parabola's miss, and the
+            // samples alone off by (ω h)²/8.
+            let c = (0.5 * wh).cos();
+            let parabola = 1.0 - c - c * (1.0 - c * c) / 2.0;
+            assert!(parabola <= 3.0 * wh.powi(4) / 128.0, "ω h {wh}");
+            let halfway: Vec<f64> = (0..3)
+                .map(|n| -2.0 * (wh * (f64::from(n) - 1.5)).cos())
                 .collect();
-            let peak = point_metrics(&halfway, dt, &[Range { start: 0, end: 5 }])
-                .unwrap()
-                .a_max_mps2;
-            assert!((1.0 - peak / 2.0 - bound).abs() < 1e-12, "ω h {wh}");
+            assert!(
+                (1.0 - peak_of(&halfway) / 2.0 - parabola).abs() < 1e-12,
+                "ω h {wh}"
+            );
             let sampled = halfway.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
             assert!((1.0 - sampled / 2.0 - (1.0 - c)).abs() < 1e-12);
         }
@@ -508,13 +536,9 @@ mod tests {
             }
             let squares: Vec<f64> = samples.iter().map(|a| a * a).collect();
             let mut p = samples.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
-            for w in samples.windows(3) {
-                let s = if w[1] < 0.0 { -1.0 } else { 1.0 };
-                let (left, middle, right) = (s * w[0], s * w[1], s * w[2]);
-                let curvature = left - 2.0 * middle + right;
-                if middle >= left && middle >= right && curvature < 0.0 {
-                    let slope = right - left;
-                    p = p.max(middle - slope * slope / (8.0 * curvature));
+            for j in 1..samples.len().saturating_sub(1) {
+                if let Some(c) = crest_at(samples, j) {
+                    p = p.max(c);
                 }
             }
             peak = peak.max(p);

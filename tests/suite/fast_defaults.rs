@@ -31,12 +31,12 @@ fn validate(text: &str) -> (i32, String) {
 fn validate_prints_the_default_scheme_and_step() {
     let (code, out) = validate(&BASE.replace("solver: { dt: 0.001 }\n", ""));
     assert_eq!(code, 0, "{out}");
-    // 2 Hz mode, one harmonic at 2 Hz, MF: the interpolated peak's 3 (ω h)⁴/128 (2.28e-4) and
-    // the load's quadratic hold (ω h)⁴/960 (1.0e-5) make 0.024 % at 25 ms, the largest
+    // 2 Hz mode, one harmonic at 2 Hz, MF: the interpolated peak's 5 (ω h)⁶/1024 (4.7e-6) and
+    // the load's quadratic hold (ω h)⁴/960 (1.0e-5) make 0.0015 % at 25 ms, the largest
     // default step (the samples alone would have allowed 5 ms); printed to two figures.
     assert!(
         out.contains(
-            "solver (run 0): exact_quadratic, dt 0.025 s (default rule; expected error 0.024 % of RK4 at dt/10)"
+            "solver (run 0): exact_quadratic, dt 0.025 s (default rule; expected error 0.0015 % of RK4 at dt/10)"
         ),
         "{out}"
     );
@@ -44,15 +44,23 @@ fn validate_prints_the_default_scheme_and_step() {
 
 #[test]
 fn a_user_step_beyond_the_rule_warns_with_its_error() {
-    let (code, out) = validate(&BASE.replace("dt: 0.001", "dt: 0.05"));
+    let (code, out) = validate(&coarse());
     assert_eq!(code, 0, "a large dt is no longer refused: {out}");
     assert!(
         out.contains("warning: solver.dt: dt = 0.05 s is beyond the default rule"),
         "{out}"
     );
-    // 3 (ω h)⁴/128 + (ω h)⁴/960 at 2 Hz, 50 ms (ω h = 0.63): 0.38 %.
-    assert!(out.contains("off by up to 0.38 %"), "{out}");
-    assert!(out.contains("dt ≤ 0.025 s holds it"), "{out}");
+    // The peak's 5 (ω h)⁶/1024 at the 5 Hz mode (ω h = 1.57) and the load's (ω h)⁴/960 at
+    // 2 Hz, 50 ms: 7.35 %; 20 ms holds it (0.030 %; 25 ms expects 0.12 %).
+    assert!(out.contains("off by up to 7.35 %"), "{out}");
+    assert!(out.contains("dt ≤ 0.02 s holds it"), "{out}");
+}
+
+/// A peer's coarse case: the 40 m beam's mode at 5 Hz, stepped at 50 ms (the largest `dt`
+/// a study may give).
+fn coarse() -> String {
+    BASE.replace("dt: 0.001", "dt: 0.05")
+        .replace("frequency: 2.0, damping", "frequency: 5.0, damping")
 }
 
 /// The first `runs` runs of every MF/SMD scenario of `path`: the default choice against RK4
@@ -197,26 +205,25 @@ fn shipped_default_steps(name: &str) -> Vec<f64> {
 
 /// With the peak read between samples, the step follows the schemes' own errors, each at its
 /// own frequency: MF runs reach the 25 ms cap, and so do the Aberfeldy and Złotnicka SMD runs
-/// now that the SMD coupling is held quadratic as the load is, but for the stiffest bodies
-/// (Shahabpoor 3 and 4, 3 Hz at 27.5 and 30 % damping: 20 ms); the crowd's runs, MF and SMD,
-/// are held at 8 ms by the peak read between samples at its 7.6 Hz mode (docs/models.md
-/// "Default step": 3 (ω h)⁴/128 is 5.0e-4 at 8 ms, 1.2e-3 at 10 ms; 5 ms before the ladder had
-/// its 8 rung). With the coupling held linear, the Aberfeldy SMD runs got 2.5–5 ms,
-/// Złotnicka's 4–5 ms and the crowd's SMD runs 1.25 ms.
+/// now that the SMD coupling is held quadratic as the load is (with the parabola's peak the
+/// stiffest Shahabpoor bodies, 3 Hz, got 20 ms); the crowd's runs, MF and SMD, are held at
+/// 12.5 ms by the peak read between samples at its 7.6 Hz mode (docs/models.md "Default
+/// step": the quartic's 5 (ω h)⁶/1024 is 2.2e-4 at 12.5 ms, 3.7e-3 at 20 ms; with the
+/// parabola's 3 (ω h)⁴/128 they took 8 ms, and 5 ms before the ladder had its 8 rung). With
+/// the coupling held linear, the Aberfeldy SMD runs got 2.5–5 ms, Złotnicka's 4–5 ms and the
+/// crowd's SMD runs 1.25 ms.
 #[test]
 fn shipped_studies_get_the_default_steps_of_the_rule() {
     // MF (1.59 Hz), then the Gomez, Shahabpoor, Jiménez-Alonso, Silva and Toso bodies.
-    let mut aberfeldy = [0.025; 13];
-    aberfeldy[7..9].fill(0.02);
-    assert_eq!(shipped_default_steps("aberfeldy-table25"), aberfeldy);
+    assert_eq!(shipped_default_steps("aberfeldy-table25"), [0.025; 13]);
     assert_eq!(shipped_default_steps("zlotnicka-group"), [0.025, 0.025]);
     // The interpolated peak at the 7.6 Hz mode (the load at 4 harmonics, the bodies' coupling
     // at that mode, whose resonance they damp, are below it).
     assert_eq!(
         shipped_default_steps("crowd-stream-montecarlo"),
-        [0.008, 0.008]
+        [0.0125, 0.0125]
     );
-    assert_eq!(shipped_default_steps("two-way-stream"), [0.008, 0.008]);
+    assert_eq!(shipped_default_steps("two-way-stream"), [0.0125, 0.0125]);
 }
 
 /// The bipedal default, AB4 at 1 ms, against RK4 at 0.1 ms on the shipped coupled walks
@@ -273,7 +280,7 @@ fn bipedal_default_holds_the_tolerance_on_the_shipped_walks() {
 fn run_at_a_step_beyond_the_rule_solves_and_warns() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("s.yaml");
-    std::fs::write(&path, BASE.replace("dt: 0.001", "dt: 0.05")).unwrap();
+    std::fs::write(&path, coarse()).unwrap();
     let out_dir = dir.path().join("out");
     let o = crate::runner::stride(
         &[

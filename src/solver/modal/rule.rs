@@ -3,9 +3,9 @@
 //! (docs/models.md "Default step", which derives the bounds and gives the measured errors).
 //!
 //! Each term is taken at the frequency it concerns, ω = 2π f:
-//! - the peak, read between samples by a parabola through the three samples around each
+//! - the peak, read between samples by a quartic through the five samples around each
 //!   sampled crest (`metrics::structural::interpolated_peak`, and the body peak likewise),
-//!   misses at most 3 (ω h)⁴/128 of a sinusoid, at the run's highest response frequency f_r
+//!   misses at most 5 (ω h)⁶/1024 of a sinusoid, at the run's highest response frequency f_r
 //!   (the largest of its highest mode, its stiffest SMD body √(k_p/m_p)/2π and its highest
 //!   load harmonic, order × the fastest pacing rate);
 //! - RK4: its amplitude error (ω h)⁴/144 per radian over the ≈ 1/(2ζ) radians a resonant
@@ -32,8 +32,8 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-3;
 /// The steps the default takes, s: the rule's step rounded down to one of these (times a
 /// power of ten), so runs of a scenario with nearby parameters share their step and their
 /// samples fall on round times (each divides a second). 8 closes the gap from 5 to 10 ms,
-/// where a 7.6 Hz mode's peak read between samples (1.2e-3 at 10 ms) took 5 ms, 1.6× the
-/// steps of 8 ms (5.0e-4).
+/// where a 7.6 Hz mode's peak read by the parabola of session 11 (1.2e-3 at 10 ms) took 5 ms,
+/// 1.6× the steps of 8 ms (5.0e-4).
 const LADDER: [f64; 7] = [1.0, 1.25, 2.0, 2.5, 4.0, 5.0, 8.0];
 
 /// Largest default step, s. The window's edges, each known to one step, move the RMS and the
@@ -266,7 +266,7 @@ impl StepBounds {
     pub fn expected_error(&self, integrator: Integrator, dt_s: f64) -> f64 {
         let wh = |hz: f64| TAU * hz * dt_s;
         let linear = |hz: f64| wh(hz) * wh(hz) / 12.0;
-        let peak = 3.0 * wh(self.frequency_hz).powi(4) / 128.0;
+        let peak = 5.0 * wh(self.frequency_hz).powi(6) / 1024.0;
         let h2 = dt_s * dt_s;
         let scheme = match integrator {
             Integrator::Rk4 => {
