@@ -83,8 +83,9 @@ pub struct Crest {
 }
 
 impl Crest {
-    /// Feed the next sample: the sample two back is a middle with two on each side now, and
-    /// the one before the first three is read by the parabola once the third arrives.
+    /// Feed the next sample. From the fifth on, the sample two back now has two samples on
+    /// each side and is read by the quartic; the third reads the first middle (the second
+    /// sample, one from the start) by the parabola, as [`crest_at`] does.
     #[inline(always)]
     pub fn push(&mut self, a: f64) {
         let [r0, r1, r2, r3] = self.recent;
