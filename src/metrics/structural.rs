@@ -6,8 +6,7 @@
 //! the samples fall and a larger step keeps it (docs/models.md "Default step").
 
 use crate::solver::modal::crest::crest_at;
-use crate::solver::response::Response;
-use std::ops::Range;
+use crate::solver::response::{Interval, Response};
 
 /// Comfort class of Table 6 (HiVoSS 2008 CL1–CL4; Sétra 2006 maximum/average/minimum/
 /// uncomfortable) from the vertical peak acceleration a_max.
@@ -77,91 +76,150 @@ impl PointMetrics {
     }
 }
 
-/// Metrics of an acceleration history sampled every `dt_s` over the sample ranges `window`
-/// (sorted, disjoint). A 1-s RMS never spans a gap between ranges.
+/// Metrics of an acceleration history sampled every `dt_s` over the intervals `window`
+/// (sorted, disjoint, within the record). A 1-s RMS never spans a gap between intervals.
 ///
-/// Each range is read twice and nothing is allocated: once for its sums ([`range_sums`]), once
-/// for its peak ([`interpolated_peak`]).
+/// The peak is read among the samples inside each interval ([`interpolated_peak`]). The mean
+/// square is the integral of a² over the window ([`integral_sq`]: exact ends, so an edge
+/// between two samples does not move it by O(h) as a mean of the samples inside would),
+/// divided by its length. The 1-s RMS is the largest such mean over 1 s (round(1/h) steps):
+/// over every second that starts on an edge between two steps inside an interval (the
+/// largest read between such starts, [`largest_second`]) and its first and last second, from
+/// its edge; over the whole interval if that is shorter (docs/models.md "Default step").
 pub fn point_metrics(
     acceleration_mps2: &[f64],
     dt_s: f64,
-    window: &[Range<usize>],
+    window: &[Interval],
 ) -> Result<PointMetrics, String> {
     if !(dt_s.is_finite() && dt_s > 0.0) {
         return Err(format!("sample interval must be positive, got {dt_s} s"));
     }
+    let a = acceleration_mps2;
+    let last = a.len().saturating_sub(1) as f64;
     let span = (1.0 / dt_s).round().max(1.0) as usize;
-    let (mut peak, mut sum_sq, mut count, mut rms_1s) = (0.0_f64, 0.0, 0usize, 0.0_f64);
-    for r in window {
-        let samples = acceleration_mps2.get(r.clone()).ok_or_else(|| {
-            format!(
-                "window {r:?} exceeds the {} samples",
-                acceleration_mps2.len()
-            )
-        })?;
-        if samples.is_empty() {
+    let (mut peak, mut sum_sq, mut length, mut rms_1s) = (0.0_f64, 0.0, 0.0, 0.0_f64);
+    for w in window {
+        // In steps from the first sample; an end up to 1e-9 of a step past the last sample
+        // (a product n·h divided by h again) is on it.
+        let (from, to) = (w.start_s / dt_s, w.end_s / dt_s);
+        if !(from >= 0.0 && from <= to && to <= last + 1e-9) || a.is_empty() {
+            return Err(format!(
+                "window {}–{} s is not within the record of {} samples every {dt_s} s",
+                w.start_s,
+                w.end_s,
+                a.len()
+            ));
+        }
+        let to = to.min(last);
+        let inside = &a[w.samples(dt_s, a.len())];
+        if !inside.is_empty() {
+            peak = peak.max(interpolated_peak(inside));
+        }
+        if to == from {
             continue;
         }
-        peak = peak.max(interpolated_peak(samples));
-        let w = span.min(samples.len());
-        let sums = range_sums(samples, w);
-        sum_sq += sums.total;
-        count += samples.len();
-        rms_1s = rms_1s.max((sums.running_max.max(0.0) / w as f64).sqrt());
+        let total = integral_sq(a, from, to);
+        let seconds = span as f64;
+        let mean_1s = if to - from <= seconds {
+            total / (to - from)
+        } else {
+            let first = integral_sq(a, from, from + seconds);
+            let end = integral_sq(a, to - seconds, to);
+            let edges = ((from + 0.5).ceil() as usize, (to + 0.5).floor() as usize);
+            largest_second(a, edges, span)
+                .map_or(first, |r| r.max(first))
+                .max(end)
+                / seconds
+        };
+        rms_1s = rms_1s.max(mean_1s.max(0.0).sqrt());
+        sum_sq += total;
+        length += to - from;
     }
-    if count == 0 {
-        return Err("no samples while a pedestrian is on the structure".into());
+    if length == 0.0 {
+        return Err("the window has no length: no pedestrian was on the structure".into());
     }
     Ok(PointMetrics {
         a_max_mps2: peak,
-        a_rms_mps2: (sum_sq / count as f64).sqrt(),
+        a_rms_mps2: (sum_sq / length).sqrt(),
         a_rms_1s_max_mps2: rms_1s,
         comfort: ComfortClass::from_peak(peak),
     })
 }
 
-/// The sums of squares of one range of samples.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct RangeSums {
-    /// Σ a² over the range, added in sample order.
-    total: f64,
-    /// The largest Σ a² over `w` consecutive samples, as a running sum: the first `w` squares
-    /// added in order, then each next square added and the one `w` back taken off.
-    running_max: f64,
+/// ∫ a² dt from `from` to `to` (in steps from the first sample, 0 ≤ from ≤ to ≤ the last
+/// sample), in steps (times h: m²/s³). Sample j stands for its step, j − ½ to j + ½: the
+/// whole steps inside are summed (the midpoint rule) with the rule's end correction
+/// (f′(q) − f′(p))/24 at their outer edges p, q (Euler–Maclaurin, f = a², f′ at an edge the
+/// difference of the two samples beside it), which leaves O(h⁴) of the O(h²) a plain sum
+/// misses; the parts of a step at the two ends go by Gauss–Legendre on a cubic through the
+/// four samples around them ([`piece_sq`]). Exact for a linear a.
+fn integral_sq(a: &[f64], from: f64, to: f64) -> f64 {
+    let (p, q) = ((from + 0.5).ceil() as usize, (to + 0.5).floor() as usize);
+    if q < p {
+        return piece_sq(a, from, to);
+    }
+    let f = |j: usize| a[j] * a[j];
+    let slope = |j: usize| f(j) - f(j - 1);
+    let whole: f64 = (p..q).map(f).sum();
+    whole
+        + (slope(q) - slope(p)) / 24.0
+        + piece_sq(a, from, p as f64 - 0.5)
+        + piece_sq(a, q as f64 - 0.5, to)
 }
 
-/// [`RangeSums`] of `samples` with a running sum over `w` samples (1 ≤ `w` ≤ `samples.len()`),
-/// in one pass. The running sum starts as the total's first `w` terms, so both are the chains
-/// of additions a sum of the stored squares and a sliding window over them make, and keep
-/// their bits; the squares are recomputed instead of stored. The largest running sum is kept
-/// as two maxima, of even and of odd steps, so that no step waits for the previous one's
-/// comparison (a maximum does not depend on the order it is taken in).
-fn range_sums(samples: &[f64], w: usize) -> RangeSums {
-    let (head, tail) = samples.split_at(w);
-    let mut total = 0.0_f64;
-    for a in head {
-        total += a * a;
+/// ∫ a² over `from`–`to` (in steps, at most one step apart): three-point Gauss–Legendre on
+/// the cubic through the four samples around (exact for a cubic a² of a linear a and for a²
+/// up to degree five).
+fn piece_sq(a: &[f64], from: f64, to: f64) -> f64 {
+    if to <= from {
+        return 0.0;
     }
-    let (mut running, mut largest) = (total, [total; 2]);
-    let mut step = |a: f64, gone: f64, parity: usize| {
-        let square = a * a;
-        total += square;
-        running += square - gone * gone;
-        largest[parity] = largest[parity].max(running);
+    let (mid, half) = (0.5 * (from + to), 0.5 * (to - from));
+    let node = half * (0.6_f64).sqrt();
+    let sq = |x: f64| {
+        let v = cubic_at(a, x);
+        v * v
     };
-    let pairs = tail.chunks_exact(2);
-    let odd = pairs.remainder().first().copied();
-    for (a, gone) in pairs.zip(samples.chunks_exact(2)) {
-        step(a[0], gone[0], 0);
-        step(a[1], gone[1], 1);
+    half * (5.0 * sq(mid - node) + 8.0 * sq(mid) + 5.0 * sq(mid + node)) / 9.0
+}
+
+/// The history at `x` (in steps) by the cubic through the four samples around it (the
+/// nearest four at the record's ends; the line through two if it has fewer than four).
+fn cubic_at(a: &[f64], x: f64) -> f64 {
+    let n = a.len();
+    if n < 4 {
+        let i = (x.floor().max(0.0) as usize).min(n.saturating_sub(2));
+        let t = x - i as f64;
+        return a[i] + t * (a[(i + 1).min(n - 1)] - a[i]);
     }
-    if let Some(a) = odd {
-        step(a, samples[tail.len() - 1], 0);
+    let i = (x.floor().max(0.0) as usize).clamp(1, n - 3);
+    let t = x - i as f64;
+    let (y0, y1, y2, y3) = (a[i - 1], a[i], a[i + 1], a[i + 2]);
+    let (tm, t1, t2) = (t + 1.0, t - 1.0, t - 2.0);
+    (-t * t1 * t2 * y0 + 3.0 * tm * t1 * t2 * y1 - 3.0 * tm * t * t2 * y2 + tm * t * t1 * y3) / 6.0
+}
+
+/// The largest ∫ a² (in steps) over `w` whole steps between the edges `p` − ½ and `q` − ½
+/// ([`integral_sq`]'s sum with its end correction, at every start one step apart), read
+/// between starts as the peak is between samples ([`interpolated_peak`]: the running
+/// integral ripples at twice the response's frequency, and its starts alone would be O(h²)
+/// low); None if fewer than `w` steps.
+fn largest_second(a: &[f64], (p, q): (usize, usize), w: usize) -> Option<f64> {
+    if q < p + w {
+        return None;
     }
-    RangeSums {
-        total,
-        running_max: largest[0].max(largest[1]),
-    }
+    let f = |j: usize| a[j] * a[j];
+    let slope = |j: usize| f(j) - f(j - 1);
+    let mut running: f64 = (p..p + w).map(f).sum();
+    let integrals: Vec<f64> = (p..=q - w)
+        .map(|start| {
+            if start > p {
+                running += f(start + w - 1) - f(start - 1);
+            }
+            running + (slope(start + w) - slope(start)) / 24.0
+        })
+        .collect();
+    Some(interpolated_peak(&integrals))
 }
 
 /// Largest |a| of a history sampled at a constant step, read between the samples: through
@@ -413,47 +471,133 @@ mod tests {
         assert_eq!(high.limit_mps2(), 2.0);
     }
 
+    /// The whole record as the window: from the first sample to the last.
+    fn whole(samples: &[f64], dt_s: f64) -> [Interval; 1] {
+        [Interval {
+            start_s: 0.0,
+            end_s: samples.len().saturating_sub(1) as f64 * dt_s,
+        }]
+    }
+
     /// A sine of amplitude A has RMS A/√2 over whole periods; the 1-s RMS of a burst is
     /// found inside a longer quiet record; the window excludes what lies outside it.
     #[test]
     fn rms_and_running_rms() {
         let dt = 1e-3;
-        let sine: Vec<f64> = (0..4000)
+        let sine: Vec<f64> = (0..=4000)
             .map(|i| 2.0 * (std::f64::consts::TAU * i as f64 * dt).sin())
             .collect();
-        let m = point_metrics(
-            &sine,
-            dt,
-            &[Range {
-                start: 0,
-                end: 4000,
-            }],
-        )
-        .unwrap();
+        let m = point_metrics(&sine, dt, &whole(&sine, dt)).unwrap();
         assert!((m.a_rms_mps2 - 2.0 / 2f64.sqrt()).abs() < 1e-9);
         assert!((m.a_rms_1s_max_mps2 - 2.0 / 2f64.sqrt()).abs() < 1e-9);
         assert!((m.a_max_mps2 - 2.0).abs() < 1e-4);
 
+        // A smooth burst 3 sin²(π (t − 5)) from 5 to 6 s: ∫ a² = 9 · 3/8 over that second.
         let mut burst = vec![0.0; 10_000];
-        burst[5000..6000].fill(3.0);
+        for (i, a) in burst.iter_mut().enumerate().take(6000).skip(5000) {
+            *a = 3.0 * (std::f64::consts::PI * (i as f64 * dt - 5.0)).sin().powi(2);
+        }
         burst[9000] = 50.0;
-        let m = point_metrics(
-            &burst,
-            dt,
-            &[Range {
-                start: 0,
-                end: 8000,
-            }],
-        )
-        .unwrap();
-        // The burst's jumps (0, 0, 3, 3, 3) are read as crests between samples
-        // (interpolated_peak): the quartic's maximum, 0.134 of the jump above it.
+        let eight = [Interval {
+            start_s: 0.0,
+            end_s: 8.0,
+        }];
+        let m = point_metrics(&burst, dt, &eight).unwrap();
+        assert!((m.a_max_mps2 - 3.0).abs() < 1e-12, "{}", m.a_max_mps2);
+        let second: f64 = 9.0 * 3.0 / 8.0;
+        assert!((m.a_rms_1s_max_mps2 / second.sqrt() - 1.0).abs() < 1e-9);
+        assert!((m.a_rms_mps2 / (second / 8.0).sqrt() - 1.0).abs() < 1e-9);
+        assert_eq!(m.comfort, ComfortClass::Cl4);
+        // At a jump (0, 0, 3, 3, 3) the quartic reads a crest between samples, 0.134 of the
+        // jump above it (interpolated_peak).
+        let mut step = vec![0.0; 10];
+        step[5..].fill(3.0);
         let jump = quartic_crest([0.0, 0.0, 3.0, 3.0, 3.0]).unwrap();
         assert!((jump / 3.0 - 1.1336).abs() < 1e-4, "{jump}");
-        assert_eq!(m.a_max_mps2, jump);
-        assert!((m.a_rms_1s_max_mps2 - 3.0).abs() < 1e-12);
-        assert!((m.a_rms_mps2 - (9.0_f64 / 8.0).sqrt()).abs() < 1e-12);
-        assert_eq!(m.comfort, ComfortClass::Cl4);
+        assert_eq!(
+            point_metrics(&step, dt, &whole(&step, dt))
+                .unwrap()
+                .a_max_mps2,
+            jump
+        );
+    }
+
+    /// A window whose edges fall between samples, 0.3004 s to 2.7007 s. For a = t the
+    /// integrals are t³/3 and the scheme is exact (to rounding), where a plain mean of the
+    /// samples inside is off by O(h) (5e-5 at h = 1 ms); the largest second is the last.
+    #[test]
+    fn window_edges_between_samples_keep_the_rms() {
+        let dt = 1e-3;
+        let ramp: Vec<f64> = (0..3000).map(|i| i as f64 * dt).collect();
+        let (s, e) = (0.3004, 2.7007);
+        let window = [Interval {
+            start_s: s,
+            end_s: e,
+        }];
+        let m = point_metrics(&ramp, dt, &window).unwrap();
+        let cube = |t: f64| t * t * t / 3.0;
+        let rms = ((cube(e) - cube(s)) / (e - s)).sqrt();
+        let rms_1s = (cube(e) - cube(e - 1.0)).sqrt();
+        assert!((m.a_rms_mps2 / rms - 1.0).abs() < 1e-12, "{}", m.a_rms_mps2);
+        assert!(
+            (m.a_rms_1s_max_mps2 / rms_1s - 1.0).abs() < 1e-12,
+            "{}",
+            m.a_rms_1s_max_mps2
+        );
+        let inside = &ramp[window[0].samples(dt, ramp.len())];
+        let plain = (inside.iter().map(|a| a * a).sum::<f64>() / inside.len() as f64).sqrt();
+        assert!((plain / rms - 1.0).abs() > 3e-5, "{plain}");
+    }
+
+    /// A 1.59 Hz sine swelling as a resonant crossing does, sampled at 50, 25 and 12.5 ms,
+    /// over a window with edges between samples: the RMS and the 1-s RMS against the
+    /// integrals of the sampled function itself (its mean square by Simpson's rule at 1 µs,
+    /// the 1-s mean square at every start 0.1 ms apart, then read between starts as the
+    /// scheme does). The misses fall about as h⁴ (at least tenfold per halving of the step:
+    /// 1.6e-4, 6.9e-6, 3.1e-7 for the RMS) and stay within the rule's term for them at the
+    /// signal's highest frequency (docs/models.md "Default step").
+    #[test]
+    fn rms_of_a_swelling_sine_converges_as_h_to_the_fourth() {
+        let omega = std::f64::consts::TAU * 1.59;
+        let signal = |t: f64| (0.2 + t / 6.0) * (omega * t).sin() + 0.1 * (2.0 * omega * t).cos();
+        let (s, e) = (0.5137, 4.2211);
+        let simpson = |from: f64, to: f64, n: usize| {
+            let h = (to - from) / n as f64;
+            let sq = |t: f64| signal(t).powi(2);
+            let inner: f64 = (1..n)
+                .map(|i| sq(from + i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 })
+                .sum();
+            (sq(from) + sq(to) + inner) * h / 3.0
+        };
+        let rms = (simpson(s, e, 4_000_000) / (e - s)).sqrt();
+        let starts: Vec<f64> = (0..)
+            .map(|i| s + f64::from(i) * 1e-4)
+            .take_while(|&t| t + 1.0 <= e)
+            .map(|t| simpson(t, t + 1.0, 2000))
+            .collect();
+        let rms_1s = interpolated_peak(&starts).sqrt();
+        let miss = |dt: f64| {
+            let a: Vec<f64> = (0..=(5.0 / dt) as usize)
+                .map(|i| signal(i as f64 * dt))
+                .collect();
+            let window = [Interval {
+                start_s: s,
+                end_s: e,
+            }];
+            let m = point_metrics(&a, dt, &window).unwrap();
+            [m.a_rms_mps2 / rms - 1.0, m.a_rms_1s_max_mps2 / rms_1s - 1.0]
+        };
+        let [coarse, middle, fine] = [0.05, 0.025, 0.0125].map(miss);
+        // The rule's term at the signal's highest frequency: 1.2e-3 at 50 ms.
+        let bound = |dt: f64| 17.0 / 5760.0 * (2.0 * 2.0 * omega * dt).powi(3) * dt;
+        for k in 0..2 {
+            let all = format!("{k}: {coarse:?} {middle:?} {fine:?}");
+            for (dt, m) in [(0.05, coarse[k]), (0.025, middle[k]), (0.0125, fine[k])] {
+                assert!(m.abs() <= bound(dt), "{all}");
+            }
+            assert!(coarse[k].abs() >= 10.0 * middle[k].abs(), "{all}");
+            assert!(middle[k].abs() >= 10.0 * fine[k].abs(), "{all}");
+        }
     }
 
     #[test]
@@ -483,11 +627,9 @@ mod tests {
     fn interpolated_peak_of_a_sinusoid_misses_at_most_the_sixth_order_bound() {
         let dt = 1e-3;
         let peak_of = |samples: &[f64]| {
-            let window = [Range {
-                start: 0,
-                end: samples.len(),
-            }];
-            point_metrics(samples, dt, &window).unwrap().a_max_mps2
+            point_metrics(samples, dt, &whole(samples, dt))
+                .unwrap()
+                .a_max_mps2
         };
         for wh in [0.05_f64, 0.1, 0.2, 0.4, 0.8] {
             let quartic = 5.0 * wh.powi(6) / 1024.0;
@@ -524,103 +666,13 @@ mod tests {
         }
     }
 
-    /// The metrics as first written: squares stored, a plain pass for the peak, a sum of the
-    /// squares, and a sliding window over them. The one-pass code must give their bits.
-    fn reference(a: &[f64], dt_s: f64, window: &[Range<usize>]) -> (f64, f64, f64) {
-        let span = (1.0 / dt_s).round().max(1.0) as usize;
-        let (mut peak, mut sum_sq, mut count, mut rms_1s) = (0.0_f64, 0.0, 0usize, 0.0_f64);
-        for r in window {
-            let samples = &a[r.clone()];
-            if samples.is_empty() {
-                continue;
-            }
-            let squares: Vec<f64> = samples.iter().map(|a| a * a).collect();
-            let mut p = samples.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
-            for j in 1..samples.len().saturating_sub(1) {
-                if let Some(c) = crest_at(samples, j) {
-                    p = p.max(c);
-                }
-            }
-            peak = peak.max(p);
-            sum_sq += squares.iter().sum::<f64>();
-            count += samples.len();
-            let w = span.min(squares.len());
-            let mut running: f64 = squares[..w].iter().sum();
-            let mut best = running;
-            for i in w..squares.len() {
-                running += squares[i] - squares[i - w];
-                best = best.max(running);
-            }
-            rms_1s = rms_1s.max((best.max(0.0) / w as f64).sqrt());
-        }
-        (peak, (sum_sq / count as f64).sqrt(), rms_1s)
-    }
-
-    /// Histories of every length up to 70 and one of 9 000 samples (a swelling crossing
-    /// response with a second harmonic and some noise, flat stretches, exact zeros and −0),
-    /// with one to three ranges and running windows of 1 to 300 samples: every figure has the
-    /// reference's bits.
-    #[test]
-    fn one_pass_metrics_keep_the_bits_of_the_plain_passes() {
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut noise = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
-        let history = |n: usize, noise: &mut dyn FnMut() -> f64| -> Vec<f64> {
-            (0..n)
-                .map(|i| {
-                    let t = i as f64 * 0.005;
-                    let a = (t / 45.0 * 3.0).sin() * 0.8 * (std::f64::consts::TAU * 1.59 * t).sin()
-                        + 0.05 * (std::f64::consts::TAU * 3.18 * t).cos()
-                        + 1e-3 * noise();
-                    match i % 97 {
-                        10..=13 => 0.25,
-                        20 => 0.0,
-                        21 => -0.0,
-                        _ => a,
-                    }
-                })
-                .collect()
-        };
-        let mut cases = 0;
-        for n in (1..=70).chain([9000]) {
-            let a = history(n, &mut noise);
-            let windows = [
-                vec![Range { start: 0, end: n }],
-                vec![Range {
-                    start: n / 3,
-                    end: n,
-                }],
-                vec![0..n / 2, n / 2 + 1..n],
-                vec![0..n / 4, n / 4..n / 2, (n / 2 + n / 8)..n],
-            ];
-            for window in &windows {
-                for dt_s in [1.0, 0.5, 1.0 / 3.0, 0.2, 0.1, 1.0 / 7.0, 0.005, 1.0 / 300.0] {
-                    if window.iter().all(|r| r.is_empty()) {
-                        continue;
-                    }
-                    let m = point_metrics(&a, dt_s, window).unwrap();
-                    let got = (m.a_max_mps2, m.a_rms_mps2, m.a_rms_1s_max_mps2);
-                    let want = reference(&a, dt_s, window);
-                    assert_eq!(
-                        [got.0.to_bits(), got.1.to_bits(), got.2.to_bits()],
-                        [want.0.to_bits(), want.1.to_bits(), want.2.to_bits()],
-                        "{n} samples, window {window:?}, dt {dt_s}: {got:?} against {want:?}"
-                    );
-                    cases += 1;
-                }
-            }
-        }
-        assert!(cases > 2000, "{cases} cases");
-    }
-
     #[test]
     fn empty_or_bad_window_is_an_error() {
+        let span = |start_s, end_s| [Interval { start_s, end_s }];
         assert!(point_metrics(&[1.0; 10], 1e-3, &[]).is_err());
-        assert!(point_metrics(&[1.0; 10], 1e-3, &[Range { start: 5, end: 20 }]).is_err());
-        assert!(point_metrics(&[1.0; 10], 0.0, &[Range { start: 0, end: 10 }]).is_err());
+        assert!(point_metrics(&[1.0; 10], 1e-3, &span(5e-3, 20e-3)).is_err());
+        assert!(point_metrics(&[1.0; 10], 1e-3, &span(5e-3, 4e-3)).is_err());
+        assert!(point_metrics(&[1.0; 10], 1e-3, &span(5e-3, 5e-3)).is_err());
+        assert!(point_metrics(&[1.0; 10], 0.0, &span(0.0, 9e-3)).is_err());
     }
 }

@@ -9,4 +9,6 @@ pub mod modal;
 pub mod response;
 
 pub use error::SolverError;
-pub use response::{Counters, GaitStatus, PointResponse, Response, Series, SeriesSink, StepRecord};
+pub use response::{
+    Counters, GaitStatus, Interval, PointResponse, Response, Series, SeriesSink, StepRecord,
+};

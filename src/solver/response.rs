@@ -1,5 +1,5 @@
 //! What a solve returns, the same shape for both solvers: named response points with their
-//! acceleration histories, the on-structure window as sample ranges, per-pedestrian results,
+//! acceleration histories, the on-structure window as time intervals, per-pedestrian results,
 //! the recorded series and the work counters. Metrics and output read these types; the
 //! solver reads nothing of theirs.
 
@@ -58,14 +58,37 @@ pub struct PointResponse {
     pub acceleration_mps2: Vec<f64>,
 }
 
+/// A span of time within a record, s: where a pedestrian is on the structure. Its ends are
+/// exact times, not samples, so that a metric over it (the RMS) can weigh the samples at its
+/// edges by how much of their step lies inside and not move with where the samples fall.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Interval {
+    /// Start, s.
+    pub start_s: f64,
+    /// End, s (≥ start).
+    pub end_s: f64,
+}
+
+impl Interval {
+    /// The samples at n·`dt_s` (n < `len`) that lie in the interval, its ends included (to
+    /// within 1e-9 of a step, so an end on a sample counts it).
+    pub fn samples(&self, dt_s: f64, len: usize) -> Range<usize> {
+        let first = (self.start_s / dt_s - 1e-9).ceil().max(0.0);
+        let last = (self.end_s / dt_s + 1e-9).floor() + 1.0;
+        let clamp = |n: f64| (n.max(0.0) as usize).min(len);
+        let end = clamp(last);
+        clamp(first).min(end)..end
+    }
+}
+
 /// Result of one solve, `P` per pedestrian.
 #[derive(Clone, Debug)]
 pub struct Response<P> {
     /// Sampling interval of `points` and `series` (the time step), s; samples at n·dt from 0.
     pub dt_s: f64,
-    /// Sample ranges during which a pedestrian is on the structure (sorted, disjoint): the
-    /// window of a_max and a_rms. Empty without a structure.
-    pub window: Vec<Range<usize>>,
+    /// Intervals during which a pedestrian is on the structure (sorted, disjoint, within the
+    /// record): the window of a_max and a_rms. Empty without a structure.
+    pub window: Vec<Interval>,
     /// One history per response point, in structure order (empty without a structure).
     pub points: Vec<PointResponse>,
     /// One entry per pedestrian (or group), in input order.

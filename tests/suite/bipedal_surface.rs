@@ -277,12 +277,11 @@ fn two_pedestrians_on_aberfeldy() {
         .acceleration_mps2
         .iter()
         .fold(0.0_f64, |m, a| m.max(a.abs()));
-    // The window as times: its first sample, and its last one (the sample at or just after the
-    // last exit).
+    // The window: from the first entry to the last exit.
     let [on] = &r.window[..] else {
         panic!("one window: {:?}", r.window)
     };
-    let (start, end) = (on.start as f64 * r.dt_s, (on.end - 1) as f64 * r.dt_s);
+    let (start, end) = (on.start_s, on.end_s);
     println!(
         "two pedestrians: peak {peak:.3} m/s² (one: {alone:.3}), window {start:.2}–{end:.2} s"
     );

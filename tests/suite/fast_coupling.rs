@@ -211,9 +211,10 @@ fn the_rule_bounds_the_coupling_error_on_adversarial_inputs() {
 
 /// The coupling held quadratic earns the largest default step where the linear hold was worst:
 /// the two bodies bouncing on the spot at mid-span of Aberfeldy, on the flank of the coupled
-/// resonance, get the 25 ms cap (with the parabola's peak read the Shahabpoor body, 3 Hz at
-/// 27.5 %, got 20 ms), and there every figure is within the tolerance, the peak and the body
-/// peak within the rule's expected error. With the coupling held linear the rule gave them 2.5
+/// resonance, get 25 ms (the Shahabpoor body, 3 Hz at 27.5 %: its coupling's h⁴ term refuses
+/// 40 ms) and 40 ms (the Silva & Pimentel body; 25 ms was the cap until session 13), and there
+/// every figure is within the tolerance, the peak and the body peak within the rule's expected
+/// error. With the coupling held linear the rule gave them 2.5
 /// and 4 ms, and at 10 ms the Shahabpoor body's peak was off by −3.5e-3 (RMS −4.1e-3, body
 /// peak −6.4e-3).
 #[test]
@@ -221,7 +222,7 @@ fn bouncing_bodies_get_and_hold_the_largest_step() {
     let structure = crate::linear_support::aberfeldy();
     for (fs_hz, body, step) in [
         (1.543, (80.0, 0.275, 3.0), 0.025),
-        (1.55, (60.55, 0.535, 2.67), 0.025),
+        (1.55, (60.55, 0.535, 2.67), 0.04),
     ] {
         let mut p = smd(1, 31.5, fs_hz, &[0.26], body);
         p.speed_mps = 0.0;

@@ -31,12 +31,13 @@ fn validate(text: &str) -> (i32, String) {
 fn validate_prints_the_default_scheme_and_step() {
     let (code, out) = validate(&BASE.replace("solver: { dt: 0.001 }\n", ""));
     assert_eq!(code, 0, "{out}");
-    // 2 Hz mode, one harmonic at 2 Hz, MF: the interpolated peak's 5 (ω h)⁶/1024 (4.7e-6) and
-    // the load's quadratic hold (ω h)⁴/960 (1.0e-5) make 0.0015 % at 25 ms, the largest
-    // default step (the samples alone would have allowed 5 ms); printed to two figures.
+    // 2 Hz mode, one harmonic at 2 Hz, MF: the larger of the interpolated peak's
+    // 5 (ω h)⁶/1024 (3.0e-4) and the RMS integral's (17/5760) (2 ω h)³ h / 1 s (2.9e-4), and the
+    // load's quadratic hold (ω h)⁴/960 (1.6e-4) make 0.046 % at 50 ms, the largest default
+    // step (the samples alone would have allowed 5 ms); printed to two figures.
     assert!(
         out.contains(
-            "solver (run 0): exact_quadratic, dt 0.025 s (default rule; expected error 0.0015 % of RK4 at dt/10)"
+            "solver (run 0): exact_quadratic, dt 0.05 s (default rule; expected error 0.046 % of RK4 at dt/10)"
         ),
         "{out}"
     );
@@ -203,10 +204,11 @@ fn shipped_default_steps(name: &str) -> Vec<f64> {
         .collect()
 }
 
-/// With the peak read between samples, the step follows the schemes' own errors, each at its
-/// own frequency: MF runs reach the 25 ms cap, and so do the Aberfeldy and Złotnicka SMD runs
-/// now that the SMD coupling is held quadratic as the load is (with the parabola's peak the
-/// stiffest Shahabpoor bodies, 3 Hz, got 20 ms); the crowd's runs, MF and SMD, are held at
+/// With the peak read between samples and the RMS integrated from edge to edge, the step
+/// follows the schemes' own errors, each at its own frequency: Aberfeldy's and Złotnicka's MF
+/// runs reach the 50 ms cap; their SMD runs take 40 or 25 ms by the coupling's h⁴ term (the
+/// Gomez, Shahabpoor 1–2 and Silva bodies 40 ms, the stiffer or more damped ones 25 ms; until
+/// session 13 every one had the 25 ms cap, which the RMS's edges set); the crowd's runs, MF and SMD, are held at
 /// 12.5 ms by the peak read between samples at its 7.6 Hz mode (docs/models.md "Default
 /// step": the quartic's 5 (ω h)⁶/1024 is 2.2e-4 at 12.5 ms, 3.7e-3 at 20 ms; with the
 /// parabola's 3 (ω h)⁴/128 they took 8 ms, and 5 ms before the ladder had its 8 rung). With
@@ -215,8 +217,13 @@ fn shipped_default_steps(name: &str) -> Vec<f64> {
 #[test]
 fn shipped_studies_get_the_default_steps_of_the_rule() {
     // MF (1.59 Hz), then the Gomez, Shahabpoor, Jiménez-Alonso, Silva and Toso bodies.
-    assert_eq!(shipped_default_steps("aberfeldy-table25"), [0.025; 13]);
-    assert_eq!(shipped_default_steps("zlotnicka-group"), [0.025, 0.025]);
+    assert_eq!(
+        shipped_default_steps("aberfeldy-table25"),
+        [
+            0.05, 0.04, 0.04, 0.04, 0.04, 0.04, 0.04, 0.025, 0.025, 0.025, 0.04, 0.04, 0.05
+        ]
+    );
+    assert_eq!(shipped_default_steps("zlotnicka-group"), [0.05, 0.025]);
     // The interpolated peak at the 7.6 Hz mode (the load at 4 harmonics, the bodies' coupling
     // at that mode, whose resonance they damp, are below it).
     assert_eq!(

@@ -39,8 +39,8 @@ fn manifest_records_the_default_scheme_and_step() {
     let s = &solvers[0];
     assert_eq!(s["scenario"], "cross");
     assert_eq!(s["scheme"], "exact_quadratic");
-    // The rule's 25 ms at 2 Hz, as `validate` prints it (fast_defaults.rs).
-    assert_eq!(s["dt_s"], 0.025);
+    // The rule's 50 ms at 2 Hz, as `validate` prints it (fast_defaults.rs).
+    assert_eq!(s["dt_s"], 0.05);
     assert_eq!(s["dt_from"], "default rule");
     let e = s["expected_error"].as_f64().unwrap();
     assert!(e > 0.0 && e <= 1e-3, "{s}");

@@ -78,8 +78,8 @@ fn late_peak(r: &ModalResponse, last_s: f64) -> f64 {
 fn free_decay_matches_damping_ratio() {
     let p = walker(0.4, 0.0, 1.5);
     let r = solve(&span(), &[p], &settings(1e-3, 12.0, None)).unwrap();
-    let left = r.window[0].end;
     let a = &r.points[0].acceleration_mps2;
+    let left = r.window[0].samples(r.dt_s, a.len()).end;
     let pk = peaks(a, left + 100);
     assert!(pk.len() > 21, "{} peaks", pk.len());
     let delta = (pk[0] / pk[20]).ln() / 20.0;

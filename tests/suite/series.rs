@@ -30,8 +30,9 @@ fn channels(text: &str, name: &str) -> BTreeSet<String> {
     let study = Study::from_text(&dir.join(format!("{name}.yaml")), text.to_string()).unwrap();
     let report = run_with_series(&study, &dir);
     let t = read_dataset(&report.dir.join("series")).unwrap();
-    // At least every sample of a short crossing (the modal walk: 6.7 s at the default 25 ms).
-    assert!(t.len() > 500, "{} series rows", t.len());
+    // At least every sample of a short crossing (the modal walk: 6.7 s at the default 50 ms,
+    // 135 samples).
+    assert!(t.len() > 250, "{} series rows", t.len());
     t.column("channel")
         .unwrap()
         .iter()

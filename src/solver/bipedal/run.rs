@@ -14,7 +14,7 @@ use super::{
 };
 use crate::pedestrian::bipedal::{DampingTransition, Dof, Energy, energy_j};
 use crate::solver::response::{
-    Counters, GaitStatus, PointResponse, Response, SeriesSink, StepRecord,
+    Counters, GaitStatus, Interval, PointResponse, Response, SeriesSink, StepRecord,
 };
 use crate::structure::{Structure, Surface};
 
@@ -347,12 +347,11 @@ impl<'s, Gr: Ground> Run<'s, Gr> {
                     .map(|w| w.exited_at.unwrap_or(self.t))
                     .fold(0.0, f64::max);
                 let samples = self.points.first().map_or(0, Vec::len);
-                let (first, last) = (
-                    (start / dt).floor() as usize,
-                    (end / dt).ceil() as usize + 1,
-                );
-                let on = first.min(samples)..last.min(samples);
-                vec![on]
+                let record_end_s = samples.saturating_sub(1) as f64 * dt;
+                vec![Interval {
+                    start_s: start.min(record_end_s),
+                    end_s: end.min(record_end_s),
+                }]
             }
             None => Vec::new(),
         };

@@ -28,7 +28,7 @@ mod spare;
 mod vector;
 
 use super::error::SolverError;
-use super::response::{Counters, PointResponse, Response, SeriesSink, keeping_series};
+use super::response::{Counters, Interval, PointResponse, Response, SeriesSink, keeping_series};
 use crate::pedestrian::linear::{Body, HarmonicSum, LinearPedestrian, Pacing};
 use crate::structure::{ShapeTable, Structure};
 use std::ops::Range;
@@ -247,7 +247,7 @@ fn batches(keys: &[Option<lanes::LaneKey>], lanes: usize) -> Vec<Range<usize>> {
 struct Prepared {
     model: LinearSystem,
     steps: usize,
-    window: Vec<Range<usize>>,
+    window: Vec<Interval>,
 }
 
 impl Prepared {
@@ -267,7 +267,11 @@ impl Prepared {
             });
         }
         let steps = steps as usize;
-        let window = window(structure.length_m, pedestrians, settings.dt_s, steps);
+        let window = window(
+            structure.length_m,
+            pedestrians,
+            steps as f64 * settings.dt_s,
+        );
         Ok(Self {
             model,
             steps,
@@ -411,27 +415,21 @@ pub(crate) fn validate_structure(structure: &Structure) -> Result<Vec<ShapeTable
     Ok(tables)
 }
 
-/// Union of the groups' on-structure intervals as sample ranges within 0..=steps.
-fn window(
-    length_m: f64,
-    pedestrians: &[LinearPedestrian],
-    dt_s: f64,
-    steps: usize,
-) -> Vec<Range<usize>> {
-    let mut ranges: Vec<Range<usize>> = pedestrians
+/// Union of the groups' on-structure intervals within the record, 0 to `end_s`.
+fn window(length_m: f64, pedestrians: &[LinearPedestrian], end_s: f64) -> Vec<Interval> {
+    let mut intervals: Vec<Interval> = pedestrians
         .iter()
         .filter_map(|p| {
             let (on, off) = p.on_interval_s(length_m);
-            let start = (on / dt_s - 1e-9).ceil() as usize;
-            let end = ((off / dt_s + 1e-9).floor().min(steps as f64) as usize) + 1;
-            (start < end).then_some(start..end)
+            let (start_s, end_s) = (on.max(0.0), off.min(end_s));
+            (start_s <= end_s).then_some(Interval { start_s, end_s })
         })
         .collect();
-    ranges.sort_by_key(|r| r.start);
-    let mut merged: Vec<Range<usize>> = Vec::with_capacity(ranges.len());
-    for r in ranges {
+    intervals.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
+    let mut merged: Vec<Interval> = Vec::with_capacity(intervals.len());
+    for r in intervals {
         match merged.last_mut() {
-            Some(last) if r.start <= last.end => last.end = last.end.max(r.end),
+            Some(last) if r.start_s <= last.end_s => last.end_s = last.end_s.max(r.end_s),
             _ => merged.push(r),
         }
     }

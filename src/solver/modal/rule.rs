@@ -8,6 +8,10 @@
 //!   misses at most 5 (ω h)⁶/1024 of a sinusoid, at the run's highest response frequency f_r
 //!   (the largest of its highest mode, its stiffest SMD body √(k_p/m_p)/2π and its highest
 //!   load harmonic, order × the fastest pacing rate);
+//! - the RMS and the 1-s RMS integrate a² from edge to edge, its whole steps by the midpoint
+//!   rule with the Euler–Maclaurin end correction: they miss the integral over a second by
+//!   at most (17/5760) (2 ω h)³ h / 1 s at the deck's highest frequency (mode or load
+//!   harmonic), a² oscillating at twice it;
 //! - RK4: its amplitude error (ω h)⁴/144 per radian over the ≈ 1/(2ζ) radians a resonant
 //!   response remembers, (ω h)⁴/144 · 1/(2 ζ_min), at f_r;
 //! - exact propagators: a term held linear over a step is off by (ω h)²/12 in amplitude, the
@@ -40,7 +44,7 @@ const LADDER: [f64; 7] = [1.0, 1.25, 2.0, 2.5, 4.0, 5.0, 8.0];
 /// running RMS about as h, which the rule's h⁴ terms do not model: at this step they reach
 /// 1.8e-4 and 2.9e-4 on the shipped studies (docs/models.md "Default step"), a third of the
 /// tolerance at most.
-const MAX_DEFAULT_DT_S: f64 = 0.025;
+const MAX_DEFAULT_DT_S: f64 = 0.05;
 
 /// The ladder's decade at which the search starts, s (its rungs times this, down from the
 /// largest within [`MAX_DEFAULT_DT_S`]).
@@ -57,6 +61,10 @@ pub struct StepBounds {
     pub frequency_hz: f64,
     /// Highest load harmonic, Hz: the load hold's.
     pub load_hz: f64,
+    /// Highest of the modes and the load harmonics, Hz: what the deck's acceleration carries
+    /// (a body's own frequency reaches it only through the coupling), whose square the RMS
+    /// integrates.
+    pub deck_hz: f64,
     /// How the SMD coupling's hold errs; None without SMD bodies.
     pub coupling: Option<CouplingError>,
     /// Smallest modal damping ratio (bounds how long RK4's error accumulates).
@@ -255,18 +263,23 @@ impl StepBounds {
         Self {
             frequency_hz,
             load_hz,
+            deck_hz: mode_hz.max(load_hz),
             coupling: CouplingError::of(structure, pedestrians, load_hz, frequency_hz),
             damping_ratio,
         }
     }
 
     /// Expected relative error of peak and RMS, and of the SMD body peak, with `integrator`
-    /// at `dt_s` against RK4 at dt/10 (module docs): the interpolated peak's term plus the
-    /// scheme's own (with SMD bodies, the body peak's: the deck's error plus its own).
+    /// at `dt_s` against RK4 at dt/10 (module docs): the terms of the metrics read from the
+    /// samples (the interpolated peak's, the RMS integral's) plus the scheme's own (with SMD
+    /// bodies, the body peak's: the deck's error plus its own).
     pub fn expected_error(&self, integrator: Integrator, dt_s: f64) -> f64 {
         let wh = |hz: f64| TAU * hz * dt_s;
         let linear = |hz: f64| wh(hz) * wh(hz) / 12.0;
         let peak = 5.0 * wh(self.frequency_hz).powi(6) / 1024.0;
+        // The 1-s RMS's integral of a², which oscillates at twice the deck's frequency:
+        // (17/5760) (2 ω h)³ h / 1 s (docs/models.md "Default step").
+        let rms = 17.0 / 5760.0 * (2.0 * wh(self.deck_hz)).powi(3) * dt_s;
         let h2 = dt_s * dt_s;
         let scheme = match integrator {
             Integrator::Rk4 => {
@@ -285,10 +298,10 @@ impl StepBounds {
                         .map_or(0.0, |c| h2 * h2 * (c.structure_per_s4 + c.body_per_s4))
             }
         };
-        peak + scheme
+        peak.max(rms) + scheme
     }
 
-    /// The largest step of the ladder, up to 25 ms, whose [`expected_error`](Self::expected_error)
+    /// The largest step of the ladder, up to 50 ms, whose [`expected_error`](Self::expected_error)
     /// with `integrator` stays within `tolerance`.
     pub fn default_step(&self, integrator: Integrator, tolerance: f64) -> f64 {
         let mut decade = FIRST_DECADE_S;
