@@ -201,9 +201,12 @@ fn cubic_at(a: &[f64], x: f64) -> f64 {
 
 /// The largest ∫ a² (in steps) over `w` whole steps between the edges `p` − ½ and `q` − ½
 /// ([`integral_sq`]'s sum with its end correction, at every start one step apart), read
-/// between starts as the peak is between samples ([`interpolated_peak`]: the running
-/// integral ripples at twice the response's frequency, and its starts alone would be O(h²)
-/// low); None if fewer than `w` steps.
+/// between starts as the peak is between samples ([`crest_at`]: the running integral ripples
+/// at twice the response's frequency, and its starts alone would be O(h²) low); None if fewer
+/// than `w` steps. Only crests within the largest change between neighbouring starts of the
+/// largest start are read: a crest's parabola rises above it by at most an eighth of its
+/// bend, a quarter of that change (the quartic differs from it by a sixth-order term), so a
+/// lower crest cannot come out on top, and the run's few hundred crests are not all read.
 fn largest_second(a: &[f64], (p, q): (usize, usize), w: usize) -> Option<f64> {
     if q < p + w {
         return None;
@@ -219,7 +222,15 @@ fn largest_second(a: &[f64], (p, q): (usize, usize), w: usize) -> Option<f64> {
             running + (slope(start + w) - slope(start)) / 24.0
         })
         .collect();
-    Some(interpolated_peak(&integrals))
+    let largest = integrals.iter().fold(f64::NEG_INFINITY, |m, &x| m.max(x));
+    let change = integrals
+        .windows(2)
+        .fold(0.0_f64, |m, d| m.max((d[1] - d[0]).abs()));
+    let read = (1..integrals.len().saturating_sub(1))
+        .filter(|&j| integrals[j] >= largest - change)
+        .filter_map(|j| crest_at(&integrals, j))
+        .fold(largest, f64::max);
+    Some(read)
 }
 
 /// Largest |a| of a history sampled at a constant step, read between the samples: through
