@@ -84,9 +84,10 @@ impl Lap {
 /// "Lanes"): 1 solves each run alone, 4 or 8 advance that many runs together.
 pub const LANES_ENV: &str = "STRIDE_LANES";
 
-/// Lane width when [`LANES_ENV`] is not set: 8 was ahead of 4 for MF and SMD crossings in
-/// every bench run (docs/performance.md "Where an exact step goes").
-pub const DEFAULT_LANES: usize = 8;
+/// Lane width when [`LANES_ENV`] is not set: at the default steps of 40–50 ms (session 13),
+/// 4 is about 5 % ahead of 8 on SMD crossings, even on MF crossings and crowds
+/// (docs/performance.md "Where issue 15 stands, session 13"; at 10 ms 8 was ahead).
+pub const DEFAULT_LANES: usize = 4;
 
 /// The lane width [`LANES_ENV`] asks for (default [`DEFAULT_LANES`]); an error naming the
 /// variable for any other value than 1, 4 or 8. Lanes change no result, only the speed.
