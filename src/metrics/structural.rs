@@ -211,15 +211,15 @@ fn largest_second(a: &[f64], (p, q): (usize, usize), w: usize) -> Option<f64> {
     if q < p + w {
         return None;
     }
-    let f = |j: usize| a[j] * a[j];
-    let slope = |j: usize| f(j) - f(j - 1);
-    let mut running: f64 = (p..p + w).map(f).sum();
-    let integrals: Vec<f64> = (p..=q - w)
-        .map(|start| {
-            if start > p {
-                running += f(start + w - 1) - f(start - 1);
+    // The squares from the sample before the first whole step to the one after the last.
+    let f: Vec<f64> = a[p - 1..=q].iter().map(|x| x * x).collect();
+    let mut running: f64 = f[1..=w].iter().sum();
+    let integrals: Vec<f64> = (1..=q + 1 - w - p)
+        .map(|i| {
+            if i > 1 {
+                running += f[i + w - 1] - f[i - 1];
             }
-            running + (slope(start + w) - slope(start)) / 24.0
+            running + ((f[i + w] - f[i + w - 1]) - (f[i] - f[i - 1])) * (1.0 / 24.0)
         })
         .collect();
     let largest = integrals.iter().fold(f64::NEG_INFINITY, |m, &x| m.max(x));
