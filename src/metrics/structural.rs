@@ -99,10 +99,10 @@ pub fn point_metrics(
     let span = (1.0 / dt_s).round().max(1.0) as usize;
     let (mut peak, mut sum_sq, mut length, mut rms_1s) = (0.0_f64, 0.0, 0.0, 0.0_f64);
     for w in window {
-        // In steps from the first sample; an end up to 1e-9 of a step past the last sample
-        // (a product n·h divided by h again) is on it.
+        // In steps from the first sample; an end up to a billionth past the last sample (a
+        // product n·h divided by h again, a few ulps of n off) is on it.
         let (from, to) = (w.start_s / dt_s, w.end_s / dt_s);
-        if !(from >= 0.0 && from <= to && to <= last + 1e-9) || a.is_empty() {
+        if !(from >= 0.0 && from <= to && to <= last + 1e-9 * last.max(1.0)) || a.is_empty() {
             return Err(format!(
                 "window {}–{} s is not within the record of {} samples every {dt_s} s",
                 w.start_s,
@@ -110,7 +110,7 @@ pub fn point_metrics(
                 a.len()
             ));
         }
-        let to = to.min(last);
+        let (from, to) = (from.min(last), to.min(last));
         let inside = &a[w.samples(dt_s, a.len())];
         if !inside.is_empty() {
             peak = peak.max(interpolated_peak(inside));
@@ -685,5 +685,15 @@ mod tests {
         assert!(point_metrics(&[1.0; 10], 1e-3, &span(5e-3, 4e-3)).is_err());
         assert!(point_metrics(&[1.0; 10], 1e-3, &span(5e-3, 5e-3)).is_err());
         assert!(point_metrics(&[1.0; 10], 0.0, &span(0.0, 9e-3)).is_err());
+        // A window of no length on the last sample, its start a few ulps past it (n·h / h):
+        // no length, not a negative one.
+        assert!(point_metrics(&[1.0, 1.0], 1.0, &span(1.0 + 5e-10, 1.0 + 5e-10)).is_err());
+        // An end past the last sample by rounding alone counts as on it in a long record too
+        // (the rounding grows with the sample count).
+        let long: Vec<f64> = (0..3000).map(|i| (0.01 * f64::from(i)).sin()).collect();
+        let end_s = 2999.0 * 1e-3;
+        let exact = point_metrics(&long, 1e-3, &span(0.0, end_s)).unwrap();
+        let over = point_metrics(&long, 1e-3, &span(0.0, end_s * (1.0 + 1e-12))).unwrap();
+        assert!((over.a_rms_mps2 / exact.a_rms_mps2 - 1.0).abs() < 1e-12);
     }
 }

@@ -40,10 +40,11 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-3;
 /// 1.6× the steps of 8 ms (5.0e-4).
 const LADDER: [f64; 7] = [1.0, 1.25, 2.0, 2.5, 4.0, 5.0, 8.0];
 
-/// Largest default step, s. The window's edges, each known to one step, move the RMS and the
-/// running RMS about as h, which the rule's h⁴ terms do not model: at this step they reach
-/// 1.8e-4 and 2.9e-4 on the shipped studies (docs/models.md "Default step"), a third of the
-/// tolerance at most.
+/// Largest default step, s: the largest a study accepts. Until session 12 the RMS figures were
+/// sums over the samples inside the window, whose edges (each known to one step) moved them as
+/// h, unmodelled, and held this at 25 ms; they now integrate the window from edge to edge
+/// (`metrics::structural::point_metrics`) and the rule has their term (docs/models.md
+/// "Default step").
 const MAX_DEFAULT_DT_S: f64 = 0.05;
 
 /// The ladder's decade at which the search starts, s (its rungs times this, down from the
