@@ -125,8 +125,7 @@ pub fn point_metrics(
         } else {
             let first = integral_sq(a, from, from + seconds);
             let end = integral_sq(a, to - seconds, to);
-            let edges = ((from + 0.5).ceil() as usize, (to + 0.5).floor() as usize);
-            largest_second(a, edges, span)
+            largest_second(a, whole_steps(from, to), span)
                 .map_or(first, |r| r.max(first))
                 .max(end)
                 / seconds
@@ -154,7 +153,7 @@ pub fn point_metrics(
 /// misses; the parts of a step at the two ends go by Gauss–Legendre on a cubic through the
 /// four samples around them ([`piece_sq`]). Exact for a linear a.
 fn integral_sq(a: &[f64], from: f64, to: f64) -> f64 {
-    let (p, q) = ((from + 0.5).ceil() as usize, (to + 0.5).floor() as usize);
+    let (p, q) = whole_steps(from, to);
     if q < p {
         return piece_sq(a, from, to);
     }
@@ -165,6 +164,12 @@ fn integral_sq(a: &[f64], from: f64, to: f64) -> f64 {
         + (slope(q) - slope(p)) / 24.0
         + piece_sq(a, from, p as f64 - 0.5)
         + piece_sq(a, q as f64 - 0.5, to)
+}
+
+/// The whole steps of samples inside `from`–`to` (in steps), as the edges p − ½ and q − ½ of
+/// the first and last: samples p..q (none if q ≤ p; q = p − 1 when both ends lie in one step).
+fn whole_steps(from: f64, to: f64) -> (usize, usize) {
+    ((from + 0.5).ceil() as usize, (to + 0.5).floor() as usize)
 }
 
 /// ∫ a² over `from`–`to` (in steps, at most one step apart): three-point Gauss–Legendre on

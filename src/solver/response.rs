@@ -73,7 +73,7 @@ impl Interval {
     /// The samples at n·`dt_s` (n < `len`) that lie in the interval, its ends included (to
     /// within 1e-9 of a step, so an end on a sample counts it).
     pub fn samples(&self, dt_s: f64, len: usize) -> Range<usize> {
-        let first = (self.start_s / dt_s - 1e-9).ceil().max(0.0);
+        let first = (self.start_s / dt_s - 1e-9).ceil();
         let last = (self.end_s / dt_s + 1e-9).floor() + 1.0;
         let clamp = |n: f64| (n.max(0.0) as usize).min(len);
         let end = clamp(last);
