@@ -408,8 +408,9 @@ fn solve_into(
             Ok::<f64, String>(write_s)
         });
         for (a, b) in chunks {
-            // Runs go in batches of the lane width (consecutive runs, so rows stay in order).
-            let width = pipeline.lanes().max(1) as u64;
+            // Runs go in batches of a few lane widths (consecutive runs, so rows stay in
+            // order), among which the solver pairs runs of like length.
+            let width = (pipeline.lanes().max(1) * work::LANE_GROUPS) as u64;
             let results: Vec<pipeline::RunResult> = pool.install(|| {
                 let batches: Vec<Vec<pipeline::RunResult>> = (a..b)
                     .step_by(width as usize)

@@ -89,6 +89,12 @@ pub const LANES_ENV: &str = "STRIDE_LANES";
 /// (docs/performance.md "Where issue 15 stands, session 13"; at 10 ms 8 was ahead).
 pub const DEFAULT_LANES: usize = 4;
 
+/// Lane batches' worth of runs the runner hands the solver at once: among them it sorts runs
+/// of one layout by length, so that a batch's lanes end close together (with 4 lanes, 32
+/// runs: Aberfeldy crossings of uniform pacing spread idle 2.9 % of their lane-steps in
+/// consecutive fours).
+pub const LANE_GROUPS: usize = 8;
+
 /// The lane width [`LANES_ENV`] asks for (default [`DEFAULT_LANES`]); an error naming the
 /// variable for any other value than 1, 4 or 8. Lanes change no result, only the speed.
 pub fn lanes_from_env() -> Result<usize, String> {

@@ -1,6 +1,7 @@
 //! Lanes (issue 15, item 2): runs of one scenario advanced together, one per lane, give the
 //! bits the scalar exact scheme gives each run alone, at lane widths 4 and 8, with odd run
-//! counts, mixed entry times, pacing histories and failing runs among them; `stride run`
+//! counts, mixed entry times, pacing histories and failing runs among them, compiled for the
+//! baseline and for AVX2 (where the CPU has it); `stride run`
 //! writes the same tables with `STRIDE_LANES=1`, 4 and 8 and any thread count.
 
 use std::path::{Path, PathBuf};
@@ -76,13 +77,15 @@ fn lanes_match_scalar(inputs: &[Inputs], what: &str) -> usize {
         .collect();
     let mut laned = 0;
     for width in modal::LANE_WIDTHS {
-        let got = modal::solve_batch(&jobs, width);
-        assert_eq!(got.len(), jobs.len());
-        for (i, (g, s)) in got.iter().zip(&scalar).enumerate() {
-            assert!(
-                bits(g) == *s,
-                "{what}: run {i} at width {width} differs from scalar"
-            );
+        for isa in [modal::Isa::Baseline, modal::Isa::Avx2] {
+            let got = modal::solve_batch_on(&jobs, width, isa);
+            assert_eq!(got.len(), jobs.len());
+            for (i, (g, s)) in got.iter().zip(&scalar).enumerate() {
+                assert!(
+                    bits(g) == *s,
+                    "{what}: run {i} at width {width} ({isa:?}) differs from scalar"
+                );
+            }
         }
         laned += modal::lane_batches(&jobs, width)
             .into_iter()

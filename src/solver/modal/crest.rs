@@ -91,7 +91,10 @@ impl Crest {
         let [r0, r1, r2, r3] = self.recent;
         match self.fed {
             4 => {
-                if let Some(crest) = quartic_crest([r0, r1, r2, r3, a]) {
+                // Between two steps of one sign r2 is no crest (`parabola_crest` says None).
+                if (r2 - r1) * (r3 - r2) <= 0.0
+                    && let Some(crest) = quartic_crest([r0, r1, r2, r3, a])
+                {
                     self.peak = self.peak.max(crest);
                 }
             }

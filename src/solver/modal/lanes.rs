@@ -61,20 +61,73 @@ pub(super) struct LaneRun<'a> {
     pub(super) steps: usize,
 }
 
-/// Advance `runs` (1 to W runs of one [`LaneKey`]) in lanes of width `W` with `M` modes; the
-/// outputs of each run, in order.
+/// Advance `runs` (1 to W runs of one [`LaneKey`]) in lanes of width `W` with `M` modes, by
+/// the step loop compiled for `isa`; the outputs of each run, in order.
 pub(super) fn solve<const M: usize, const W: usize>(
     runs: &[LaneRun<'_>],
     quadratic: bool,
+    isa: Isa,
 ) -> Vec<Result<Outputs, SolverError>> {
     let lanes: [&LaneRun<'_>; W] = std::array::from_fn(|l| &runs[l.min(runs.len() - 1)]);
-    let mut out = if quadratic {
-        step_loop::<M, W, true>(lanes)
-    } else {
-        step_loop::<M, W, false>(lanes)
+    let wide = isa == Isa::Avx2 && Isa::Avx2.available();
+    let mut out = match (quadratic, wide) {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `available` has found AVX2 on this CPU.
+        (true, true) => unsafe { step_loop_avx2::<M, W, true>(lanes) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above.
+        (false, true) => unsafe { step_loop_avx2::<M, W, false>(lanes) },
+        (true, _) => step_loop::<M, W, true>(lanes),
+        (false, _) => step_loop::<M, W, false>(lanes),
     };
     out.truncate(runs.len());
     out
+}
+
+/// The instruction set the lanes' step loop is compiled for. Both do the same IEEE
+/// operations in the same order, so they give the same bits; AVX2's 256-bit registers hold
+/// four lanes and its instructions take three operands, where the baseline x86-64 build
+/// has SSE2's two lanes (docs/performance.md "Lanes").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Isa {
+    /// The build's own target (SSE2 on x86-64).
+    Baseline,
+    /// AVX2 where the CPU has it (found at run time), else the baseline.
+    Avx2,
+}
+
+impl Isa {
+    /// The fastest this CPU runs: AVX2 where it has it.
+    pub fn detect() -> Self {
+        if Isa::Avx2.available() {
+            Isa::Avx2
+        } else {
+            Isa::Baseline
+        }
+    }
+
+    /// Whether this CPU runs code compiled for `self` (one check, cached by the standard
+    /// library).
+    pub fn available(self) -> bool {
+        match self {
+            Isa::Baseline => true,
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(not(target_arch = "x86_64"))]
+            Isa::Avx2 => false,
+        }
+    }
+}
+
+/// [`step_loop`] compiled for AVX2 (with everything it inlines): the same IEEE operations
+/// in the same order, so the same bits, in wider registers and three-operand instructions
+/// (docs/performance.md "Lanes").
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn step_loop_avx2<const M: usize, const W: usize, const QUADRATIC: bool>(
+    lanes: [&LaneRun<'_>; W],
+) -> Vec<Result<Outputs, SolverError>> {
+    step_loop::<M, W, QUADRATIC>(lanes)
 }
 
 type ModeLanes<const M: usize, const W: usize> = [Lanes<W>; M];
@@ -404,6 +457,7 @@ struct BlockInputs<'b, const M: usize, const W: usize> {
 /// The lane form of the exact step loop (module docs), a block of steps at a time: the
 /// active sets change only between blocks, so a block's inputs are sampled ahead and its
 /// step recurrence runs branch-free over the lanes.
+#[inline(always)]
 fn step_loop<const M: usize, const W: usize, const QUADRATIC: bool>(
     lanes: [&LaneRun<'_>; W],
 ) -> Vec<Result<Outputs, SolverError>> {
@@ -611,8 +665,12 @@ fn advance_block<const M: usize, const W: usize, const QUADRATIC: bool>(
         }
         // The lanes with a body on take the coupling held quadratic (the scalar loop's branch
         // for them), the others the step below.
-        let held = md.held.as_ref().filter(|_| inputs.coupled.contains(&true));
-        let by_hold = held.map(|(_, held)| held_step(slots, held, &md.inv_mass, j, y, v, &q));
+        let by_hold = match &md.held {
+            Some((_, held)) if inputs.coupled.contains(&true) => {
+                Some(held_step(slots, held, &md.inv_mass, j, y, v, &q))
+            }
+            _ => None,
+        };
         if by_hold.is_some() && inputs.coupled.iter().all(|&c| c) {
             (*y, *v) = by_hold.unwrap_or((*y, *v));
             count_finite(y, v, &mut finite);
@@ -678,7 +736,10 @@ fn advance_block<const M: usize, const W: usize, const QUADRATIC: bool>(
                 for (at, a) in a.iter_mut().take(M * M).enumerate() {
                     *a = coupling[at / M][at % M].0[l];
                 }
-                let mut b: [f64; M] = std::array::from_fn(|i| q[i].0[l]);
+                let mut b = [0.0; M];
+                for (b, q) in b.iter_mut().zip(&q) {
+                    *b = q.0[l];
+                }
                 solve_near_identity(&mut a[..M * M], &mut b);
                 for (q, b) in q.iter_mut().zip(b) {
                     q.0[l] = b;
@@ -712,21 +773,22 @@ fn advance_block<const M: usize, const W: usize, const QUADRATIC: bool>(
     finite
 }
 
-/// Count one more finite step in the lanes whose state (y, v) is finite.
+/// Count one more finite step in the lanes whose state (y, v) is finite: 0 x is ±0 for a
+/// finite x and NaN for ±∞ and NaN, so the lanes' sums of it are zero exactly where every
+/// component is finite (packed arithmetic, not a branch per component).
 #[inline(always)]
 fn count_finite<const M: usize, const W: usize>(
     y: &ModeLanes<M, W>,
     v: &ModeLanes<M, W>,
     finite: &mut [usize; W],
 ) {
-    let mut ok = [true; W];
+    let zero = Lanes::splat(0.0);
+    let mut z = zero;
     for i in 0..M {
-        for ((ok, y), v) in ok.iter_mut().zip(y[i].is_finite()).zip(v[i].is_finite()) {
-            *ok &= y & v;
-        }
+        z += y[i] * zero + v[i] * zero;
     }
-    for (finite, ok) in finite.iter_mut().zip(ok) {
-        *finite += usize::from(ok);
+    for (finite, z) in finite.iter_mut().zip(z.0) {
+        *finite += usize::from(z == 0.0);
     }
 }
 
@@ -748,7 +810,12 @@ fn held_step<const M: usize, const W: usize>(
     q: &ModeLanes<M, W>,
 ) -> (ModeLanes<M, W>, ModeLanes<M, W>) {
     let zero = Lanes::splat(0.0);
-    let mut nodes: [[Lanes<W>; 4]; M] = std::array::from_fn(|i| held[i].predict(y[i], v[i], q[i]));
+    // Loops, not `array::from_fn`, here and below: a closure is not inlined into
+    // `step_loop_avx2` and would run at the baseline's width.
+    let mut nodes = [[zero; 4]; M];
+    for i in 0..M {
+        nodes[i] = held[i].predict(y[i], v[i], q[i]);
+    }
     let (mut z, mut system) = ([zero; 2 * MAX_MODES], [zero; 4 * MAX_MODES * MAX_MODES]);
     let (z, system) = (&mut z[..2 * M], &mut system[..4 * M * M]);
     for slot in slots.iter_mut() {
@@ -791,10 +858,11 @@ fn held_step<const M: usize, const W: usize>(
             );
         }
     }
-    (
-        std::array::from_fn(|i| nodes[i][2]),
-        std::array::from_fn(|i| nodes[i][3]),
-    )
+    let (mut y, mut v) = ([zero; M], [zero; M]);
+    for i in 0..M {
+        (y[i], v[i]) = (nodes[i][2], nodes[i][3]);
+    }
+    (y, v)
 }
 
 /// Make lane `l`'s active set that of the step starting at half step `k`, as

@@ -51,12 +51,6 @@ impl<const W: usize> Lanes<W> {
     pub(super) fn abs(self) -> Self {
         Lanes(self.0.map(f64::abs))
     }
-
-    /// Whether each lane is finite.
-    #[inline(always)]
-    pub(super) fn is_finite(self) -> Mask<W> {
-        self.0.map(f64::is_finite)
-    }
 }
 
 macro_rules! lane_op {

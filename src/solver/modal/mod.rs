@@ -31,8 +31,8 @@ use super::error::SolverError;
 use super::response::{Counters, Interval, PointResponse, Response, SeriesSink, keeping_series};
 use crate::pedestrian::linear::{Body, HarmonicSum, LinearPedestrian, Pacing};
 use crate::structure::{ShapeTable, Structure};
-use std::ops::Range;
 
+pub use lanes::Isa;
 pub use spare::recycle;
 
 /// Time-stepping scheme.
@@ -137,8 +137,19 @@ pub type Job<'a> = (&'a Structure, &'a [LinearPedestrian], &'a SolverSettings);
 /// [`solve`] each of `jobs` (without series: `record_series` is ignored), advancing runs in
 /// lanes of `lanes` (one of [`LANE_WIDTHS`]; any other value solves each run alone):
 /// consecutive runs that share their scheme, step and layout (docs/performance.md "Lanes")
-/// step together, one per lane. Each response is the one [`solve`] gives, to the bit.
+/// step together, one per lane, those of like length side by side (a lane that is done idles
+/// to its batch's end). Each response is the one [`solve`] gives, to the bit, in `jobs`' order.
 pub fn solve_batch(jobs: &[Job<'_>], lanes: usize) -> Vec<Result<ModalResponse, SolverError>> {
+    solve_batch_on(jobs, lanes, Isa::detect())
+}
+
+/// [`solve_batch`] with the lanes' step loop compiled for `isa` (the same bits on each; tests
+/// run both).
+pub fn solve_batch_on(
+    jobs: &[Job<'_>],
+    lanes: usize,
+    isa: Isa,
+) -> Vec<Result<ModalResponse, SolverError>> {
     let prepared: Vec<Result<Prepared, SolverError>> = jobs
         .iter()
         .map(|&(structure, pedestrians, settings)| {
@@ -153,21 +164,22 @@ pub fn solve_batch(jobs: &[Job<'_>], lanes: usize) -> Vec<Result<ModalResponse, 
         })
         .collect();
     let keys = lane_keys(&prepared, jobs);
+    let steps = step_counts(&prepared);
     let mut out: Vec<Option<Result<ModalResponse, SolverError>>> =
         (0..jobs.len()).map(|_| None).collect();
     let mut prepared: Vec<Option<Result<Prepared, SolverError>>> =
         prepared.into_iter().map(Some).collect();
-    for batch in batches(&keys, lanes) {
-        let i = batch.start;
+    for batch in batches(&keys, &steps, lanes) {
+        let i = batch[0];
         if batch.len() == 1 {
             out[i] = prepared[i]
                 .take()
                 .map(|p| p.and_then(|p| p.solve(jobs[i].2.integrator, None)));
             continue;
         }
-        let runs: Vec<Prepared> = prepared[batch.clone()]
-            .iter_mut()
-            .filter_map(|p| p.take().and_then(Result::ok))
+        let runs: Vec<Prepared> = batch
+            .iter()
+            .filter_map(|&j| prepared[j].take().and_then(Result::ok))
             .collect();
         let lane_runs: Vec<lanes::LaneRun<'_>> = runs
             .iter()
@@ -179,29 +191,29 @@ pub fn solve_batch(jobs: &[Job<'_>], lanes: usize) -> Vec<Result<ModalResponse, 
         let integrator = jobs[i].2.integrator;
         let quadratic = integrator == Integrator::ExactQuadratic;
         let outputs = match (runs[0].model.modes.len(), lanes) {
-            (1, 8) => lanes::solve::<1, 8>(&lane_runs, quadratic),
-            (2, 8) => lanes::solve::<2, 8>(&lane_runs, quadratic),
-            (3, 8) => lanes::solve::<3, 8>(&lane_runs, quadratic),
-            (1, _) => lanes::solve::<1, 4>(&lane_runs, quadratic),
-            (2, _) => lanes::solve::<2, 4>(&lane_runs, quadratic),
-            _ => lanes::solve::<3, 4>(&lane_runs, quadratic),
+            (1, 8) => lanes::solve::<1, 8>(&lane_runs, quadratic, isa),
+            (2, 8) => lanes::solve::<2, 8>(&lane_runs, quadratic, isa),
+            (3, 8) => lanes::solve::<3, 8>(&lane_runs, quadratic, isa),
+            (1, _) => lanes::solve::<1, 4>(&lane_runs, quadratic, isa),
+            (2, _) => lanes::solve::<2, 4>(&lane_runs, quadratic, isa),
+            _ => lanes::solve::<3, 4>(&lane_runs, quadratic, isa),
         };
         drop(lane_runs);
-        for ((slot, run), o) in out[batch].iter_mut().zip(runs).zip(outputs) {
-            *slot = Some(o.map(|o| run.respond(o, integrator)));
+        for ((&j, run), o) in batch.iter().zip(runs).zip(outputs) {
+            out[j] = Some(o.map(|o| run.respond(o, integrator)));
         }
     }
     out.into_iter().flatten().collect()
 }
 
 /// How [`solve_batch`] groups `jobs` at lane width `lanes`: the number of runs in each
-/// consecutive batch, 1 for a run solved alone (benches and tests report it).
+/// batch, 1 for a run solved alone (benches and tests report it).
 pub fn lane_batches(jobs: &[Job<'_>], lanes: usize) -> Vec<usize> {
     let prepared: Vec<Result<Prepared, SolverError>> = jobs
         .iter()
         .map(|&(structure, pedestrians, settings)| Prepared::new(structure, pedestrians, settings))
         .collect();
-    batches(&lane_keys(&prepared, jobs), lanes)
+    batches(&lane_keys(&prepared, jobs), &step_counts(&prepared), lanes)
         .into_iter()
         .map(|b| b.len())
         .collect()
@@ -223,8 +235,18 @@ fn lane_keys(
         .collect()
 }
 
-/// Consecutive runs of one key, at most `lanes` (one of [`LANE_WIDTHS`], else 1) a batch.
-fn batches(keys: &[Option<lanes::LaneKey>], lanes: usize) -> Vec<Range<usize>> {
+/// Each job's step count (0 for one that fails).
+fn step_counts(prepared: &[Result<Prepared, SolverError>]) -> Vec<usize> {
+    prepared
+        .iter()
+        .map(|p| p.as_ref().map_or(0, |p| p.steps))
+        .collect()
+}
+
+/// The batches of [`solve_batch`], as job indices: each stretch of consecutive runs of one
+/// key, ordered by step count (ties in job order), cut into batches of `lanes` (one of
+/// [`LANE_WIDTHS`], else 1), so that lanes of a batch end close together.
+fn batches<K: PartialEq>(keys: &[Option<K>], steps: &[usize], lanes: usize) -> Vec<Vec<usize>> {
     let width = if LANE_WIDTHS.contains(&lanes) {
         lanes
     } else {
@@ -234,10 +256,12 @@ fn batches(keys: &[Option<lanes::LaneKey>], lanes: usize) -> Vec<Range<usize>> {
     let mut i = 0;
     while i < keys.len() {
         let mut end = i + 1;
-        while end < keys.len() && end - i < width && keys[i].is_some() && keys[end] == keys[i] {
+        while width > 1 && end < keys.len() && keys[i].is_some() && keys[end] == keys[i] {
             end += 1;
         }
-        out.push(i..end);
+        let mut stretch: Vec<usize> = (i..end).collect();
+        stretch.sort_by_key(|&j| steps[j]);
+        out.extend(stretch.chunks(width).map(<[usize]>::to_vec));
         i = end;
     }
     out
@@ -574,5 +598,38 @@ impl LinearSystem {
             point_phi,
             point_names: structure.points.iter().map(|p| p.name.clone()).collect(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::batches;
+
+    /// A stretch of one key goes in batches of like length, every job once; a job of another
+    /// key, or one the lanes do not take, breaks the stretch.
+    #[test]
+    fn batches_pair_runs_of_like_length() {
+        let keys = [
+            Some(1),
+            Some(1),
+            Some(1),
+            Some(1),
+            Some(1),
+            None,
+            Some(1),
+            Some(2),
+        ];
+        let steps = [50, 10, 40, 20, 30, 5, 60, 70];
+        assert_eq!(
+            batches(&keys, &steps, 4),
+            vec![vec![1, 3, 4, 2], vec![0], vec![5], vec![6], vec![7]]
+        );
+        assert_eq!(
+            batches(&keys, &steps, 8),
+            vec![vec![1, 3, 4, 2, 0], vec![5], vec![6], vec![7]]
+        );
+        // A width the lanes do not take solves each run alone, in order.
+        let alone: Vec<Vec<usize>> = (0..8).map(|i| vec![i]).collect();
+        assert_eq!(batches(&keys, &steps, 1), alone);
     }
 }
