@@ -249,15 +249,36 @@ fn largest_second(a: &[f64], (p, q): (usize, usize), w: usize) -> Option<f64> {
 /// no such jumps inside a run unless a mode shape is non-zero where a pedestrian steps on, or a
 /// bipedal walker enters or falls on a structure.
 pub fn interpolated_peak(samples: &[f64]) -> f64 {
-    // Blocks of BLOCK middle samples: |a| goes into as many running maxima, and a cheap test
-    // says whether a middle sample of the block lies between a step up and a step down (or
-    // beside a flat step), as every crest of |a| does; the rare block that has one is read
-    // again by `crest_max`. A maximum does not depend on the order it is taken in (no value
-    // here is −0, and NaN is skipped either way), so the peak has the bits of a plain pass's.
-    // (A NaN product of steps, skipped by the test, comes only of an infinite step beside a
-    // flat one, whose vertex is NaN and skipped by `crest_max` as well.)
+    // Blocks of BLOCK samples: |a| goes into as many running maxima, which give the largest
+    // sample. A crest read between samples is a polynomial through them at most a step from
+    // its middle, at most CREST_GAIN times the largest |a| of its samples, so a crest whose
+    // samples all lie below the largest sample over that cannot come out on top and is not
+    // read. A maximum does not depend on the order it is taken in (no value here is −0, and
+    // NaN is skipped either way), so the peak has the bits of a plain pass's.
     const BLOCK: usize = 8;
-    let (mut largest, mut vertex) = ([0.0_f64; BLOCK], 0.0_f64);
+    let mut largest = [0.0_f64; BLOCK];
+    let blocks = samples.chunks_exact(BLOCK);
+    let rest = blocks.remainder();
+    for block in blocks {
+        for (m, a) in largest.iter_mut().zip(block) {
+            let a = a.abs();
+            *m = if a > *m { a } else { *m };
+        }
+    }
+    let sampled = rest
+        .iter()
+        .chain(&largest)
+        .fold(0.0_f64, |m, a| m.max(a.abs()));
+    // Then blocks of BLOCK middle samples: a cheap test says whether a middle sample lies
+    // between a step up and a step down (or beside a flat step), as every crest of |a| does;
+    // only those go to `crest_max`, and of them only the ones high enough. (A NaN product of
+    // steps, skipped by the test, comes only of an infinite step beside a flat one, whose
+    // vertex is NaN and skipped by `crest_max` as well.)
+    let high = |j: usize| {
+        let near = &samples[j.saturating_sub(2)..(j + 3).min(samples.len())];
+        CREST_GAIN * near.iter().fold(0.0_f64, |m, a| m.max(a.abs())) >= sampled
+    };
+    let mut vertex = 0.0_f64;
     let mut next = 1;
     for block in samples.windows(BLOCK + 2).step_by(BLOCK) {
         let Ok(block) = <&[f64; BLOCK + 2]>::try_from(block) else {
@@ -269,26 +290,31 @@ pub fn interpolated_peak(samples: &[f64]) -> f64 {
         }
         let mut turns = [1.0_f64; BLOCK];
         for j in 0..BLOCK {
-            let a = block[j + 1].abs();
-            largest[j] = if a > largest[j] { a } else { largest[j] };
             turns[j] = steps[j] * steps[j + 1];
         }
         let turn = turns
             .into_iter()
             .fold(1.0, |m, t| if t < m { t } else { m });
         if turn <= 0.0 {
-            vertex = (next..next + BLOCK).fold(vertex, |v, j| crest_max(v, samples, j));
+            // A middle sample between two steps of one sign is no crest (`crest_at` says None).
+            for (j, &t) in (next..).zip(&turns) {
+                if t <= 0.0 && high(j) {
+                    vertex = crest_max(vertex, samples, j);
+                }
+            }
         }
         next += BLOCK;
     }
-    // The first sample, and the middles and end the blocks left.
-    let rest = samples.get(next..).unwrap_or(&[]);
-    let peak = (samples.iter().take(1).chain(rest))
-        .chain(&largest)
-        .fold(0.0_f64, |m, a| m.max(a.abs()));
+    // The middles the blocks left.
     let middles = next..samples.len().saturating_sub(1);
-    peak.max(middles.fold(vertex, |v, j| crest_max(v, samples, j)))
+    sampled.max(middles.fold(vertex, |v, j| crest_max(v, samples, j)))
 }
+
+/// How far above the largest |a| of its samples a crest read between them can rise, with a
+/// margin for rounding: the quartic through five samples a step apart (nodes −2..2) reaches at
+/// most their Lebesgue constant on [−1, 1], 89/64 = 1.390625 (at ±½), times their largest
+/// |a|; the parabola through three, its vertex within half a step, at most 5/4.
+const CREST_GAIN: f64 = 1.4;
 
 /// `peak`, or the crest read between the samples at middle sample `j` ([`crest_at`]) if it is
 /// one and higher.
@@ -426,6 +452,66 @@ impl UkNaFactors {
 mod tests {
     use super::*;
     use crate::solver::modal::crest::quartic_crest;
+
+    /// The quartic through nodes −2..2 reaches at most 89/64 of its largest sample on [−1, 1]
+    /// (the Lebesgue constant there, at ±½) and the parabola through −1..1 at most 5/4 on
+    /// [−½, ½]: [`CREST_GAIN`] holds both.
+    #[test]
+    fn crest_gain_bounds_the_interpolants() {
+        let lebesgue = |nodes: &[f64], u: f64| -> f64 {
+            (0..nodes.len())
+                .map(|i| {
+                    (0..nodes.len())
+                        .filter(|&k| k != i)
+                        .map(|k| (u - nodes[k]) / (nodes[i] - nodes[k]))
+                        .product::<f64>()
+                        .abs()
+                })
+                .sum()
+        };
+        let quartic = (0..=2000)
+            .map(|k| lebesgue(&[-2.0, -1.0, 0.0, 1.0, 2.0], -1.0 + f64::from(k) / 1000.0))
+            .fold(0.0_f64, f64::max);
+        let parabola = (0..=1000)
+            .map(|k| lebesgue(&[-1.0, 0.0, 1.0], -0.5 + f64::from(k) / 1000.0))
+            .fold(0.0_f64, f64::max);
+        assert!((quartic - 89.0 / 64.0).abs() < 1e-12, "{quartic}");
+        assert!((parabola - 1.25).abs() < 1e-12, "{parabola}");
+        assert!(CREST_GAIN > quartic * (1.0 + 1e-3) && CREST_GAIN > parabola);
+    }
+
+    /// Skipping the low crests changes no bit: the peak equals the largest of every sample
+    /// and every crest read, on histories whose crests rise and fall around the cut-off (a
+    /// swelling beat of two sinusoids and steps near the Nyquist rate, with noise).
+    #[test]
+    fn skipping_low_crests_changes_no_bit() {
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut noise = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for case in 0..200_u32 {
+            let wh = 0.05 + 2.5 * f64::from(case) / 200.0;
+            let len = 5 + (case * 7 % 400) as usize;
+            let samples: Vec<f64> = (0..len)
+                .map(|n| {
+                    let t = n as f64;
+                    (wh * t).sin() * (1.0 + 0.6 * (0.013 * t).sin())
+                        + 0.7 * (1.7 * wh * t + 1.0).cos()
+                        + 0.05 * noise()
+                })
+                .collect();
+            let every = (1..len.saturating_sub(1)).fold(0.0_f64, |v, j| crest_max(v, &samples, j));
+            let plain = samples.iter().fold(every, |m, a| m.max(a.abs()));
+            assert_eq!(
+                interpolated_peak(&samples).to_bits(),
+                plain.to_bits(),
+                "case {case}"
+            );
+        }
+    }
 
     #[test]
     fn comfort_bounds_belong_to_the_better_class() {
