@@ -218,15 +218,17 @@ fn largest_second(a: &[f64], (p, q): (usize, usize), w: usize) -> Option<f64> {
     }
     // The squares from the sample before the first whole step to the one after the last.
     let f: Vec<f64> = a[p - 1..=q].iter().map(|x| x * x).collect();
+    // The second from edge i − ½ (i = 1 the first) sums f[i..i + w]: each start adds the
+    // square that enters (f[i + w − 1], the first of `enter`) and drops the one that left
+    // (f[i − 1], the first of `leave`); slices walked in step, with no index to check.
     let mut running: f64 = f[1..=w].iter().sum();
-    let integrals: Vec<f64> = (1..=q + 1 - w - p)
-        .map(|i| {
-            if i > 1 {
-                running += f[i + w - 1] - f[i - 1];
-            }
-            running + ((f[i + w] - f[i + w - 1]) - (f[i] - f[i - 1])) * (1.0 / 24.0)
-        })
-        .collect();
+    let mut integrals = Vec::with_capacity(q + 1 - w - p);
+    for (i, (enter, leave)) in f[w..].windows(2).zip(f.windows(2)).enumerate() {
+        if i > 0 {
+            running += enter[0] - leave[0];
+        }
+        integrals.push(running + ((enter[1] - enter[0]) - (leave[1] - leave[0])) * (1.0 / 24.0));
+    }
     let largest = integrals.iter().fold(f64::NEG_INFINITY, |m, &x| m.max(x));
     let change = integrals
         .windows(2)
