@@ -410,7 +410,7 @@ fn solve_into(
         for (a, b) in chunks {
             // Runs go in batches of a few lane widths (consecutive runs, so rows stay in
             // order), among which the solver pairs runs of like length.
-            let width = (pipeline.lanes().max(1) * work::LANE_GROUPS) as u64;
+            let width = work::handover(pipeline.lanes(), b - a, pool.current_num_threads()) as u64;
             let results: Vec<pipeline::RunResult> = pool.install(|| {
                 let batches: Vec<Vec<pipeline::RunResult>> = (a..b)
                     .step_by(width as usize)

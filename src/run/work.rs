@@ -84,16 +84,27 @@ impl Lap {
 /// "Lanes"): 1 solves each run alone, 4 or 8 advance that many runs together.
 pub const LANES_ENV: &str = "STRIDE_LANES";
 
-/// Lane width when [`LANES_ENV`] is not set: at the default steps of 40–50 ms (session 13),
-/// 4 is about 5 % ahead of 8 on SMD crossings, even on MF crossings and crowds
-/// (docs/performance.md "Where issue 15 stands, session 13"; at 10 ms 8 was ahead).
-pub const DEFAULT_LANES: usize = 4;
+/// Lane width when [`LANES_ENV`] is not set: with the AVX2 step loop and runs of like length
+/// side by side (session 14), 8 is 8 % ahead of 4 on 100 000 SMD crossings and 5 % on MF ones
+/// (docs/performance.md "Where issue 15 stands, session 14"; in session 13, on SSE2 alone, 4
+/// was 5 % ahead).
+pub const DEFAULT_LANES: usize = 8;
 
-/// Lane batches' worth of runs the runner hands the solver at once: among them it sorts runs
-/// of one layout by length, so that a batch's lanes end close together (with 4 lanes, 32
-/// runs: Aberfeldy crossings of uniform pacing spread idle 2.9 % of their lane-steps in
-/// consecutive fours).
-pub const LANE_GROUPS: usize = 8;
+/// Most lane batches' worth of runs the runner hands the solver at once: among them it sorts
+/// runs of one layout by length, so that a batch's lanes end close together (Aberfeldy
+/// crossings of uniform pacing idled 2.9 % of their lane-steps in consecutive fours). With
+/// lanes of 8, 32 runs, which holds the crowd study's memory where it was.
+const LANE_GROUPS: usize = 4;
+
+/// Runs handed to the solver at once out of a chunk of `runs` on `threads` threads with lanes
+/// of `lanes`: [`LANE_GROUPS`] lane batches, fewer (down to one) where that would leave fewer
+/// than four hand-overs a thread, so that a small study of long runs (bipedal walks,
+/// calibrations) still spreads over every thread.
+pub fn handover(lanes: usize, runs: u64, threads: usize) -> usize {
+    let lanes = lanes.max(1);
+    let share = runs / (4 * threads.max(1) as u64 * lanes as u64).max(1);
+    lanes * (share.clamp(1, LANE_GROUPS as u64) as usize)
+}
 
 /// The lane width [`LANES_ENV`] asks for (default [`DEFAULT_LANES`]); an error naming the
 /// variable for any other value than 1, 4 or 8. Lanes change no result, only the speed.
@@ -146,6 +157,19 @@ pub fn render(counters: &BTreeMap<String, u64>, stages: &Stages) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Large chunks go in four lane batches at a time; a small one keeps four hand-overs a
+    /// thread, down to one lane batch (or one run without lanes).
+    #[test]
+    fn handover_keeps_every_thread_busy() {
+        assert_eq!(handover(8, 100_000, 2), 32);
+        assert_eq!(handover(4, 100_000, 2), 16);
+        assert_eq!(handover(8, 128, 2), 16);
+        assert_eq!(handover(8, 40, 2), 8);
+        assert_eq!(handover(1, 20, 2), 2);
+        assert_eq!(handover(1, 3, 8), 1);
+        assert_eq!(handover(0, 0, 0), 1);
+    }
 
     #[test]
     fn footer_value_round_trips_and_sums() {
