@@ -209,8 +209,8 @@ fn shipped_default_steps(name: &str) -> Vec<f64> {
 /// runs reach the 50 ms cap; their SMD runs take 40 or 25 ms by the coupling's h⁴ term (the
 /// Gomez, Shahabpoor 1–2 and Silva bodies 40 ms, the stiffer or more damped ones 25 ms; until
 /// session 13 every one had the 25 ms cap, which the RMS's edges set); the crowd's runs, MF
-/// and SMD, are held at 12.5 ms by the peak read between samples at its 7.6 Hz mode (docs/models.md "Default
-/// step": the quartic's 5 (ω h)⁶/1024 is 2.2e-4 at 12.5 ms, 3.7e-3 at 20 ms; with the
+/// and SMD, are held at 12.5 ms by the peak read between samples at its 7.6 Hz mode
+/// (docs/models.md "Default step": the quartic's 5 (ω h)⁶/1024 is 2.2e-4 at 12.5 ms, 3.7e-3 at 20 ms; with the
 /// parabola's 3 (ω h)⁴/128 they took 8 ms, and 5 ms before the ladder had its 8 rung). With
 /// the coupling held linear, the Aberfeldy SMD runs got 2.5–5 ms, Złotnicka's 4–5 ms and the
 /// crowd's SMD runs 1.25 ms.

@@ -10,6 +10,13 @@
 /// down); None otherwise.
 #[inline(always)]
 pub fn parabola_crest(left: f64, middle: f64, right: f64) -> Option<f64> {
+    // A middle sample between two steps of one sign is no crest: the cheap test first, for the
+    // every-step callers (the body's streaming `Crest`). The test below says None to each
+    // such sample, and to every NaN product of steps too.
+    let turn = (middle - left) * (right - middle);
+    if turn > 0.0 || turn.is_nan() {
+        return None;
+    }
     // In the sign of the middle sample, an extremum of |a| is a maximum of s·a.
     let s = if middle < 0.0 { -1.0 } else { 1.0 };
     let (left, middle, right) = (s * left, s * middle, s * right);
@@ -91,10 +98,7 @@ impl Crest {
         let [r0, r1, r2, r3] = self.recent;
         match self.fed {
             4 => {
-                // Between two steps of one sign r2 is no crest (`parabola_crest` says None).
-                if (r2 - r1) * (r3 - r2) <= 0.0
-                    && let Some(crest) = quartic_crest([r0, r1, r2, r3, a])
-                {
+                if let Some(crest) = quartic_crest([r0, r1, r2, r3, a]) {
                     self.peak = self.peak.max(crest);
                 }
             }
